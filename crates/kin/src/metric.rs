@@ -1,0 +1,145 @@
+//! Joint-space distance and straight-line interpolation, and the tip path length of a
+//! joint-space segment: the one place every crate gets them from.
+
+use crate::{Arm, Error, JointPos, Result};
+
+/// A weighted Euclidean joint-space metric: `d(a, b) = sqrt((w1·Δq1)² + (w2·Δq2)²)`, radians when
+/// the weights are 1.
+///
+/// Because the weights scale the axes, `d` is the plain Euclidean distance between
+/// [`JointMetric::scale`]d points, which is what a k-d tree needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointMetric {
+    weights: [f64; 2],
+}
+
+impl Default for JointMetric {
+    /// Unit weights.
+    fn default() -> Self {
+        Self { weights: [1.0, 1.0] }
+    }
+}
+
+impl JointMetric {
+    /// A metric with the given per-joint weights.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] (field `joint_weights[i]`) unless both weights
+    /// are finite and positive.
+    ///
+    /// # Examples
+    /// ```
+    /// use twolink_kin::{JointMetric, JointPos};
+    /// let m = JointMetric::new([2.0, 1.0]).unwrap();
+    /// assert_eq!(m.distance(JointPos::new(0.0, 0.0), JointPos::new(1.5, 4.0)), 5.0);
+    /// assert!(JointMetric::new([0.0, 1.0]).is_err());
+    /// ```
+    pub fn new(weights: [f64; 2]) -> Result<Self> {
+        for (i, &w) in weights.iter().enumerate() {
+            let field = format!("joint_weights[{i}]");
+            if !w.is_finite() {
+                return Err(Error::NonFinite { field, value: w });
+            }
+            if w <= 0.0 {
+                return Err(Error::OutOfRange { field, value: w, expected: "must be positive" });
+            }
+        }
+        Ok(Self { weights })
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> [f64; 2] {
+        self.weights
+    }
+
+    /// The distance between two configurations.
+    #[inline]
+    pub fn distance(&self, a: JointPos, b: JointPos) -> f64 {
+        self.distance_sq(a, b).sqrt()
+    }
+
+    /// The squared distance between two configurations.
+    #[inline]
+    pub fn distance_sq(&self, a: JointPos, b: JointPos) -> f64 {
+        let d1 = self.weights[0] * (a.q1 - b.q1);
+        let d2 = self.weights[1] * (a.q2 - b.q2);
+        d1 * d1 + d2 * d2
+    }
+
+    /// `q` in the coordinates where this metric is Euclidean: `[w1·q1, w2·q2]`.
+    #[inline]
+    pub fn scale(&self, q: JointPos) -> [f64; 2] {
+        [self.weights[0] * q.q1, self.weights[1] * q.q2]
+    }
+
+    /// The length of a polyline of configurations (0 for fewer than two).
+    ///
+    /// ```
+    /// use twolink_kin::{JointMetric, JointPos};
+    /// let path = [JointPos::new(0.0, 0.0), JointPos::new(3.0, 4.0), JointPos::new(3.0, 0.0)];
+    /// assert_eq!(JointMetric::default().path_length(&path), 9.0);
+    /// ```
+    pub fn path_length(&self, path: &[JointPos]) -> f64 {
+        path.windows(2).map(|w| self.distance(w[0], w[1])).sum()
+    }
+}
+
+/// The point at fraction `t` of the straight joint-space segment from `a` to `b`
+/// (`t = 0` gives `a`, `t = 1` gives `b` exactly).
+///
+/// ```
+/// use twolink_kin::{interpolate, JointPos};
+/// let (a, b) = (JointPos::new(0.1, 0.2), JointPos::new(0.3, -0.7));
+/// assert_eq!(interpolate(a, b, 0.0), a);
+/// assert_eq!(interpolate(a, b, 1.0), b);
+/// ```
+#[inline]
+pub fn interpolate(a: JointPos, b: JointPos, t: f64) -> JointPos {
+    JointPos::new(lerp(a.q1, b.q1, t), lerp(a.q2, b.q2, t))
+}
+
+#[inline]
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    // Exact at both ends (unlike a + t·(b − a) at t = 1).
+    (1.0 - t) * a + t * b
+}
+
+impl Arm {
+    /// The length, metres, of the curve the tip traces along the straight joint-space segment
+    /// from `a` to `b`: `∫₀¹ |J(q(s))·(b − a)| ds`, by composite 3-point Gauss–Legendre
+    /// quadrature on pieces of at most 0.05 rad (relative error well below 1e-9 for smooth parts).
+    ///
+    /// ```
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// // joint 1 alone sweeps the tip along a circle of radius 0.9 m
+    /// let len = arm.tip_segment_length(JointPos::new(0.0, 0.0), JointPos::new(1.0, 0.0));
+    /// assert!((len - 0.9).abs() < 1e-12);
+    /// ```
+    pub fn tip_segment_length(&self, a: JointPos, b: JointPos) -> f64 {
+        let d = (b - a).to_vector();
+        let span = d.x.abs().max(d.y.abs());
+        if span == 0.0 {
+            return 0.0;
+        }
+        let pieces = (span / 0.05).ceil().max(1.0) as usize;
+        let h = 1.0 / pieces as f64;
+        // Gauss–Legendre nodes/weights on [-1, 1]
+        const X: [f64; 3] = [-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4];
+        const W: [f64; 3] = [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0];
+        let mut sum = 0.0;
+        for k in 0..pieces {
+            let mid = (k as f64 + 0.5) * h;
+            for (x, w) in X.iter().zip(W) {
+                let s = mid + 0.5 * h * x;
+                sum += w * (self.jacobian(interpolate(a, b, s)) * d).norm();
+            }
+        }
+        0.5 * h * sum
+    }
+
+    /// The tip path length of a joint-space polyline, metres.
+    pub fn tip_path_length(&self, path: &[JointPos]) -> f64 {
+        path.windows(2).map(|w| self.tip_segment_length(w[0], w[1])).sum()
+    }
+}

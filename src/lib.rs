@@ -1,0 +1,6 @@
+//! twolink: collision-free motion planning and control for two-joint planar (SCARA-like) arms.
+//!
+//! The root package ties the library crates together; today it re-exports them under one name.
+//! The arm model, kinematics and dynamics live in [`kin`].
+
+pub use twolink_kin as kin;
