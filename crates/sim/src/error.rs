@@ -1,0 +1,86 @@
+//! The errors of `twolink-sim`: invalid plant or run parameters, and log-file failures.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `twolink-sim`.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is NaN or infinite. `field` uses the scene-file name, e.g.
+    /// `plant.friction.coulomb_nm[1]`.
+    #[error("{field} must be a finite number, got {value}")]
+    NonFinite {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// A parameter is outside its allowed range.
+    #[error("{field} = {value} is out of range: {expected}")]
+    OutOfRange {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// What the value must satisfy, e.g. "must be positive".
+        expected: &'static str,
+    },
+    /// A combination of parameters is invalid.
+    #[error("{field}: {problem}")]
+    Invalid {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// What is wrong, as a sentence fragment.
+        problem: String,
+    },
+    /// The start pose is not a valid configuration of the arm.
+    #[error("start pose: {0}")]
+    Start(#[from] twolink_kin::Error),
+    /// The simulation diverged (a state became NaN or infinite).
+    #[error("the simulation diverged at t = {t_s} s: {what} is not finite")]
+    Diverged {
+        /// Simulated time of the step that failed, seconds.
+        t_s: f64,
+        /// Which quantity became non-finite.
+        what: &'static str,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The MCAP writer or reader failed.
+    #[error("mcap log {path}: {source}")]
+    Mcap {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: mcap::McapError,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+pub(crate) fn finite(field: impl Into<String>, value: f64) -> Result<f64> {
+    if value.is_finite() { Ok(value) } else { Err(Error::NonFinite { field: field.into(), value }) }
+}
+
+pub(crate) fn positive(field: impl Into<String>, value: f64) -> Result<f64> {
+    let field = field.into();
+    let v = finite(field.clone(), value)?;
+    if v > 0.0 { Ok(v) } else { Err(Error::OutOfRange { field, value, expected: "must be positive" }) }
+}
+
+pub(crate) fn non_negative(field: impl Into<String>, value: f64) -> Result<f64> {
+    let field = field.into();
+    let v = finite(field.clone(), value)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::OutOfRange { field, value, expected: "must be zero or positive" })
+    }
+}

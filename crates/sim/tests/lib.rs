@@ -1,0 +1,3 @@
+//! Integration tests of `twolink-sim`.
+
+mod plant_vs_rk4;
