@@ -36,6 +36,17 @@ pub enum Error {
     /// The start pose is not a valid configuration of the arm.
     #[error("start pose: {0}")]
     Start(#[from] twolink_kin::Error),
+    /// A joint's controller could not be built from its parameters.
+    #[error("joint{joint} controller: {source}")]
+    Control {
+        /// 1 or 2.
+        joint: usize,
+        /// The controller's error (it names the parameter).
+        source: twolink_ctrl::Error,
+    },
+    /// Another `twolink-ctrl` error (e.g. a response with no step to measure).
+    #[error(transparent)]
+    Ctrl(#[from] twolink_ctrl::Error),
     /// The simulation diverged (a state became NaN or infinite).
     #[error("the simulation diverged at t = {t_s} s: {what} is not finite")]
     Diverged {
