@@ -1,0 +1,300 @@
+//! A timed joint reference through the waypoints of a path: one point-to-point profile per
+//! straight C-space segment, each segment starting and ending at rest, timed by a [`Timing`]
+//! policy (SPEC §3).
+//!
+//! Time runs from 0 (the start pose) to [`Trajectory::duration_s`]. Segment `i` covers
+//! `[startᵢ, endᵢ)`; before 0 the reference is the start pose at rest, from the end of the last
+//! segment on it is the goal at rest (the thesis' padding of its `finalQ` tables).
+
+use twolink_kin::{JointPos, Vector2};
+
+use crate::error::{Error, Result};
+use crate::spec::MAX_SAMPLES;
+use crate::{MotionLimits, Profile, Table, Timing, TrajectorySpec};
+
+/// The reference at one instant: angles, velocities and accelerations of both joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time, seconds from the start of the trajectory.
+    pub t_s: f64,
+    /// Joint angles, radians.
+    pub q: JointPos,
+    /// Joint velocities `[q̇1, q̇2]`, rad/s.
+    pub qd: Vector2,
+    /// Joint accelerations `[q̈1, q̈2]`, rad/s².
+    pub qdd: Vector2,
+}
+
+impl Sample {
+    /// `q` at rest at time `t_s`.
+    pub fn at_rest(t_s: f64, q: JointPos) -> Self {
+        Self { t_s, q, qd: Vector2::zeros(), qdd: Vector2::zeros() }
+    }
+}
+
+/// One straight C-space segment of a trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// When the segment starts, seconds.
+    pub start_s: f64,
+    /// When it ends (the next one starts), seconds.
+    pub end_s: f64,
+    /// The waypoint it leaves.
+    pub from: JointPos,
+    /// The waypoint it reaches.
+    pub to: JointPos,
+}
+
+impl Segment {
+    /// `end_s − start_s`, seconds (0 for a segment that does not move under `distance` or
+    /// `limits` timing).
+    pub fn duration_s(&self) -> f64 {
+        self.end_s - self.start_s
+    }
+}
+
+/// A timed joint reference. Build with [`Trajectory::new`]; then every query is infallible.
+///
+/// ```
+/// use twolink_ctrl::{Trajectory, TrajectorySpec};
+/// use twolink_kin::JointPos;
+/// let path = [JointPos::new(0.0, 0.0), JointPos::new(1.0, -1.0)];
+/// let traj = Trajectory::new(&path, &TrajectorySpec::default()).unwrap();
+/// // thesis timing: 1 segment gets 10 s / 2, the goal is held for the other 5 s
+/// assert_eq!(traj.segment_durations_s(), [5.0]);
+/// assert_eq!(traj.duration_s(), 10.0);
+/// let mid = traj.sample(2.5);
+/// assert_eq!(mid.q, JointPos::new(0.5, -0.5));
+/// assert_eq!(traj.sample(7.0).q, path[1]);
+/// assert_eq!(traj.table().len(), 10_001); // t = 0, 0.001, …, 10 s
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    profile: Profile,
+    timing: Timing,
+    rate_hz: f64,
+    duration_s: f64,
+    limits: MotionLimits,
+    waypoints: Vec<JointPos>,
+    segments: Vec<Segment>,
+}
+
+impl Trajectory {
+    /// Times the path `waypoints` (start first, goal last) as `spec` says.
+    ///
+    /// Waypoints are not checked against joint limits here (this crate does not know the arm);
+    /// [`Table::check`] does that for every sample.
+    ///
+    /// # Errors
+    /// As [`TrajectorySpec::validate`]; [`Error::TooFewWaypoints`] for fewer than 2 waypoints;
+    /// [`Error::NonFiniteWaypoint`]; [`Error::Invalid`] (field `trajectory.rate_hz`) when a
+    /// `limits` trajectory would need more than 10⁷ samples.
+    pub fn new(waypoints: &[JointPos], spec: &TrajectorySpec) -> Result<Self> {
+        spec.validate()?;
+        if waypoints.len() < 2 {
+            return Err(Error::TooFewWaypoints { count: waypoints.len() });
+        }
+        if let Some((index, q)) = waypoints.iter().enumerate().find(|(_, q)| !q.is_finite()) {
+            return Err(Error::NonFiniteWaypoint { index, q1: q.q1, q2: q.q2 });
+        }
+        let limits = spec.motion_limits();
+        let durations = spec.timing.segment_durations_s(waypoints, spec.duration_s, spec.profile, &limits);
+        let mut bounds = Vec::with_capacity(durations.len() + 1);
+        bounds.push(0.0);
+        for (i, t) in durations.iter().enumerate() {
+            bounds.push(bounds[i] + t);
+        }
+        let n = durations.len();
+        if matches!(spec.timing, Timing::Equal | Timing::Distance) {
+            // the motion ends exactly at duration_s, not an ulp off
+            bounds[n] = spec.duration_s;
+        }
+        let segments: Vec<Segment> = waypoints
+            .windows(2)
+            .zip(bounds.windows(2))
+            .map(|(w, b)| Segment { start_s: b[0], end_s: b[1], from: w[0], to: w[1] })
+            .collect();
+        let duration_s = match spec.timing {
+            Timing::Limits => bounds[n],
+            _ => spec.duration_s,
+        };
+        if duration_s * spec.rate_hz > MAX_SAMPLES {
+            return Err(Error::Invalid {
+                field: "trajectory.rate_hz".into(),
+                problem: format!(
+                    "the limits give a {duration_s} s trajectory, more than {MAX_SAMPLES:e} samples at {} Hz",
+                    spec.rate_hz
+                ),
+            });
+        }
+        Ok(Self {
+            profile: spec.profile,
+            timing: spec.timing,
+            rate_hz: spec.rate_hz,
+            duration_s,
+            limits,
+            waypoints: waypoints.to_vec(),
+            segments,
+        })
+    }
+
+    /// The reference at time `t_s` (any value): the start at rest before 0 (and for NaN), the goal
+    /// at rest from [`Trajectory::motion_end_s`] on.
+    #[inline]
+    pub fn sample(&self, t_s: f64) -> Sample {
+        let Some(seg) = self.segment_at(t_s) else {
+            return if t_s >= self.motion_end_s() {
+                Sample::at_rest(t_s, self.goal())
+            } else {
+                Sample::at_rest(t_s, self.start())
+            };
+        };
+        let (t, dur) = (t_s - seg.start_s, seg.duration_s());
+        let j1 = self.profile.eval(seg.from.q1, seg.to.q1, dur, t);
+        let j2 = self.profile.eval(seg.from.q2, seg.to.q2, dur, t);
+        Sample {
+            t_s,
+            q: JointPos::new(j1.q, j2.q),
+            qd: Vector2::new(j1.qd, j2.qd),
+            qdd: Vector2::new(j1.qdd, j2.qdd),
+        }
+    }
+
+    /// The segment covering `t_s` (`start ≤ t < end`), if any.
+    fn segment_at(&self, t_s: f64) -> Option<&Segment> {
+        if !(t_s >= 0.0 && t_s < self.motion_end_s()) {
+            return None;
+        }
+        let count = self.segments.partition_point(|s| s.start_s <= t_s);
+        // count ≥ 1 because the first segment starts at 0 ≤ t; the segment found ends after t
+        // because t is before the motion's end.
+        self.segments.get(count.saturating_sub(1))
+    }
+
+    /// The sampled table at [`Trajectory::rate_hz`]: rows `t_k = k / rate_hz` for
+    /// `k = 0, 1, …, ⌈duration_s · rate_hz⌉`.
+    ///
+    /// The first row is `t = 0` (the start pose), as in the thesis' `finalQ` tables, whose row
+    /// `t = 0.001 s` holds the appendix 8.5 check values. The thesis' tables stop at
+    /// `sumTime − 1/dec` (10 000 rows); ours add the row `t = duration_s` so that the table ends
+    /// on the goal at rest under every timing policy (10 001 rows by default).
+    ///
+    /// Every row is [`Trajectory::sample`] at its time, except the linear profile's
+    /// accelerations: its velocity steps at each waypoint, and in a table sampled at `rate_hz`
+    /// that step is an acceleration of `Δq̇ · rate_hz` for one sample, so row `k` carries
+    /// `q̈_k = (q̇_k − q̇_{k−1}) · rate_hz` (`q̇_{−1} = 0`). That is the torque spike of the thesis'
+    /// fig. 3.5; the quintic's rows carry its exact accelerations.
+    pub fn table(&self) -> Table {
+        let rows = self.sample_count();
+        let mut out = Vec::with_capacity(rows);
+        let mut prev_qd = Vector2::zeros();
+        for k in 0..rows {
+            let mut s = self.sample(k as f64 / self.rate_hz);
+            if self.profile == Profile::Linear {
+                s.qdd = (s.qd - prev_qd) * self.rate_hz;
+                prev_qd = s.qd;
+            }
+            out.push(s);
+        }
+        Table::from_rows(self.rate_hz, out)
+    }
+
+    /// The number of rows of [`Trajectory::table`]: `⌈duration_s · rate_hz⌉ + 1` (a product within
+    /// 1e-9 of an integer counts as that integer).
+    pub fn sample_count(&self) -> usize {
+        let x = self.duration_s * self.rate_hz;
+        let r = x.round();
+        let last = if (x - r).abs() <= 1e-9 * r.max(1.0) { r } else { x.ceil() };
+        last as usize + 1
+    }
+
+    /// Total duration of the reference, seconds: `duration_s` of the spec, or the sum of the
+    /// segment times under `limits` timing.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// When the last segment ends and the goal is reached, seconds (`n·D/(n + 1)` under the
+    /// thesis timing).
+    pub fn motion_end_s(&self) -> f64 {
+        self.segments.last().map_or(0.0, |s| s.end_s)
+    }
+
+    /// The duration of each segment, seconds, in path order.
+    pub fn segment_durations_s(&self) -> Vec<f64> {
+        self.segments.iter().map(Segment::duration_s).collect()
+    }
+
+    /// The segments, in path order.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The waypoints, start first, goal last.
+    pub fn waypoints(&self) -> &[JointPos] {
+        &self.waypoints
+    }
+
+    /// The first waypoint.
+    pub fn start(&self) -> JointPos {
+        self.waypoints[0]
+    }
+
+    /// The last waypoint.
+    pub fn goal(&self) -> JointPos {
+        self.waypoints[self.waypoints.len() - 1]
+    }
+
+    /// The profile of every segment.
+    pub fn profile(&self) -> Profile {
+        self.profile
+    }
+
+    /// The timing policy it was built with.
+    pub fn timing(&self) -> Timing {
+        self.timing
+    }
+
+    /// The sample rate of [`Trajectory::table`], Hz.
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+
+    /// The velocity/acceleration limits of the spec (infinite where none was given).
+    pub fn motion_limits(&self) -> &MotionLimits {
+        &self.limits
+    }
+
+    /// The analytic peak `|q̇ⱼ|` of each segment, rad/s: `[[seg0 j1, seg0 j2], …]`.
+    pub fn peak_velocities_rad_s(&self) -> Vec<[f64; 2]> {
+        self.segments
+            .iter()
+            .map(|s| {
+                let dq = s.to - s.from;
+                let t = s.duration_s();
+                if t > 0.0 {
+                    [self.profile.peak_velocity(dq.q1, t), self.profile.peak_velocity(dq.q2, t)]
+                } else {
+                    [0.0, 0.0]
+                }
+            })
+            .collect()
+    }
+
+    /// The analytic peak `|q̈ⱼ|` inside each segment, rad/s² (0 for the linear profile, see
+    /// [`Profile::peak_acceleration`]).
+    pub fn peak_accelerations_rad_s2(&self) -> Vec<[f64; 2]> {
+        self.segments
+            .iter()
+            .map(|s| {
+                let dq = s.to - s.from;
+                let t = s.duration_s();
+                if t > 0.0 {
+                    [self.profile.peak_acceleration(dq.q1, t), self.profile.peak_acceleration(dq.q2, t)]
+                } else {
+                    [0.0, 0.0]
+                }
+            })
+            .collect()
+    }
+}
