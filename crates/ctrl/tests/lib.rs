@@ -153,6 +153,11 @@ fn spec_check_values() {
     let s2 = Trajectory::new(&thesis_path(), &TrajectorySpec::default()).unwrap().sample(0.002);
     assert_eq!(format!("{:.4e}", s2.qd.x), "-6.6913e-6");
     assert_eq!(format!("{:.4e}", s2.qd.y), "-3.0111e-5");
+    eprintln!(
+        "t = 0.001 s: q1 {:.6} qd1 {:.6e} qdd1 {:.6e} q2 {:.6} qd2 {:.6e} qdd2 {:.6e}",
+        s1.q.q1, s1.qd.x, s1.qdd.x, s1.q.q2, s1.qd.y, s1.qdd.y
+    );
+    eprintln!("t = 0.002 s: qd1 {:.6e} qd2 {:.6e}", s2.qd.x, s2.qd.y);
 }
 
 #[test]
@@ -427,6 +432,35 @@ proptest! {
 }
 
 #[test]
+fn limits_timing_on_the_thesis_path() {
+    let s = TrajectorySpec {
+        max_velocity_rad_s: Some([1.0, 1.5]),
+        max_acceleration_rad_s2: Some([2.0, 3.0]),
+        ..spec(Profile::Quintic, Timing::Limits)
+    };
+    let traj = Trajectory::new(&thesis_path(), &s).unwrap();
+    let table = traj.table();
+    table.check(&JointLimits::thesis(), &s.motion_limits()).unwrap();
+    let limits = s.motion_limits();
+    for seg in traj.segments() {
+        let rows = table.rows().iter().filter(|r| r.t_s >= seg.start_s && r.t_s <= seg.end_s);
+        let mut usage = [0.0f64; 4]; // v1, v2, a1, a2 as fractions of their limits
+        for r in rows {
+            for j in 0..2 {
+                usage[j] = usage[j].max(r.qd[j].abs() / limits.max_velocity_rad_s[j]);
+                usage[2 + j] = usage[2 + j].max(r.qdd[j].abs() / limits.max_acceleration_rad_s2[j]);
+            }
+        }
+        eprintln!(
+            "segment {:.4} s: |q̇1|, |q̇2|, |q̈1|, |q̈2| reach {usage:.4?} of their limits",
+            seg.duration_s()
+        );
+        let top = usage.iter().copied().fold(0.0, f64::max);
+        assert!((0.99..=1.0 + 1e-9).contains(&top), "{usage:?}");
+    }
+}
+
+#[test]
 fn the_check_names_the_sample_joint_and_quantity() {
     let path = [JointPos::new(0.0, 0.0), JointPos::new(1.0, 2.0)];
     let table = Trajectory::new(&path, &TrajectorySpec::default()).unwrap().table();
@@ -532,6 +566,10 @@ fn linear_spikes_quintic_is_smooth() {
     let v0 = (path[1] - path[0]).to_vector() / 2.5;
     let tau0 = arm.mass_matrix(path[0]) * v0 * 1000.0 + arm.coriolis(path[0], v0);
     assert!((tl.torque_nm[0] - tau0).norm() < 1e-9 * tau0.norm());
+    eprintln!(
+        "peak torque on the thesis path (sim arm), N·m: linear {:?} at t = {:?} s, quintic {:?} at t = {:?} s",
+        tl.peak_nm, tl.peak_t_s, tq.peak_nm, tq.peak_t_s
+    );
     for j in 0..2 {
         assert!(tl.peak_nm[j] > 50.0 * tq.peak_nm[j], "joint {j}: {} vs {}", tl.peak_nm[j], tq.peak_nm[j]);
     }
