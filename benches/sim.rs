@@ -1,1 +1,48 @@
-fn main() {}
+//! The closed loop: 10 s at 1 kHz (10 000 steps) of the thesis' lab path, (0, 0) → (2π/3, −π/2)
+//! on a quintic reference, with logging off and on; and one plant step. Target: ≤ 50 ms for the
+//! 10 s run without logging on one core. `cargo bench --bench sim`.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use twolink::ctrl::{PidParams, Trajectory, TrajectorySpec};
+use twolink::kin::{Arm, JointPos};
+use twolink::sim::{JointControl, LogOptions, McapLog, Plant, PlantParams, Reference, RunOptions, run};
+
+fn sim(c: &mut Criterion) {
+    let goal = JointPos::new(2.0 * PI / 3.0, -FRAC_PI_2);
+    let reference = Reference::Trajectory(
+        Trajectory::new(&[JointPos::ZERO, goal], &TrajectorySpec::default()).expect("valid"),
+    );
+    let opts = RunOptions { duration_s: 10.0, ..RunOptions::default() };
+    let cases = [
+        ("ideal", Arm::sim(), PlantParams::ideal(), [PidParams::sim(0), PidParams::sim(1)]),
+        ("lab", Arm::lab(), PlantParams::lab(), [PidParams::lab(0), PidParams::lab(1)]),
+    ];
+    let mut group = c.benchmark_group("closed_loop_10s_1khz");
+    group.sample_size(10);
+    for (name, arm, plant, gains) in &cases {
+        let joints = gains.map(JointControl::Pid);
+        group.bench_function(format!("{name}_no_log"), |b| {
+            b.iter(|| run(arm, plant, black_box(&reference), joints, &opts, None).expect("runs"))
+        });
+        let path = std::env::temp_dir().join(format!("twolink_bench_{name}_{}.mcap", std::process::id()));
+        group.bench_function(format!("{name}_mcap_log"), |b| {
+            b.iter(|| {
+                let mut log = McapLog::create(&path, arm, &LogOptions::default()).expect("creates");
+                run(arm, plant, black_box(&reference), joints, &opts, Some(&mut log)).expect("runs");
+                log.finish().expect("finishes")
+            })
+        });
+        let _ = std::fs::remove_file(&path);
+    }
+    group.finish();
+
+    let arm = Arm::lab();
+    let mut plant = Plant::new(&arm, &PlantParams::lab(), JointPos::ZERO).expect("valid");
+    c.bench_function("plant_step_lab", |b| b.iter(|| plant.step(black_box([0.3, -0.2])).expect("steps")));
+}
+
+criterion_group!(benches, sim);
+criterion_main!(benches);

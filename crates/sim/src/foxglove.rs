@@ -217,7 +217,8 @@ fn pose_schema() -> Value {
 }
 
 fn object(title: &str, description: &str, properties: Value) -> Value {
-    let required: Vec<String> = properties.as_object().map(|m| m.keys().cloned().collect()).unwrap_or_default();
+    let required: Vec<String> =
+        properties.as_object().map(|m| m.keys().cloned().collect()).unwrap_or_default();
     json!({"title": title, "description": description, "type": "object", "properties": properties, "required": required})
 }
 

@@ -28,8 +28,8 @@ use serde_json::json;
 use twolink_kin::{Arm, Point2};
 
 use crate::foxglove::{
-    self, FrameTransform, FrameTransforms, JointReference, JointState, PidTerms, Quaternion, Time, TipPosition,
-    Vector3,
+    self, FrameTransform, FrameTransforms, JointReference, JointState, PidTerms, Quaternion, Time,
+    TipPosition, Vector3,
 };
 use crate::{Error, Result, RunSample};
 
@@ -66,7 +66,8 @@ impl Default for LogOptions {
 }
 
 /// The topic names, in the order they are registered.
-pub const TOPICS: [&str; 7] = ["/joint_states", "/joint_states/measured", "/reference", "/pid", "/tip", "/tf", "/arm"];
+pub const TOPICS: [&str; 7] =
+    ["/joint_states", "/joint_states/measured", "/reference", "/pid", "/tip", "/tf", "/arm"];
 
 const JOINTS: [&str; 2] = ["joint1", "joint2"];
 
@@ -126,7 +127,11 @@ impl McapLog {
             ("log.scene_every", opts.scene_every),
         ] {
             if v == 0 {
-                return Err(Error::OutOfRange { field: field.into(), value: 0.0, expected: "must be at least 1" });
+                return Err(Error::OutOfRange {
+                    field: field.into(),
+                    value: 0.0,
+                    expected: "must be at least 1",
+                });
             }
         }
         let path = path.as_ref().to_path_buf();
@@ -163,8 +168,9 @@ impl McapLog {
         let schema_of_topic = [0, 0, 1, 2, 3, 4, 5];
         let mut channels = [0u16; 7];
         for (i, topic) in TOPICS.iter().enumerate() {
-            channels[i] =
-                writer.add_channel(schema_ids[schema_of_topic[i]], topic, "json", &BTreeMap::new()).map_err(mcap_err)?;
+            channels[i] = writer
+                .add_channel(schema_ids[schema_of_topic[i]], topic, "json", &BTreeMap::new())
+                .map_err(mcap_err)?;
         }
         let [l1, l2] = *arm.links();
         let metadata = BTreeMap::from([
@@ -253,7 +259,7 @@ impl McapLog {
         let timestamp = Time::from_ns(t_ns);
         let k = self.steps;
         self.steps += 1;
-        if k % u64::from(self.opts.signals_every) == 0 {
+        if k.is_multiple_of(u64::from(self.opts.signals_every)) {
             let effort = [s.torque_nm.x, s.torque_nm.y];
             let velocity = [s.qd.x, s.qd.y];
             self.put(
@@ -270,7 +276,13 @@ impl McapLog {
             self.put(
                 1,
                 t_ns,
-                &JointState { timestamp, name: JOINTS, position: s.measured.to_array(), velocity: &[], effort: &[] },
+                &JointState {
+                    timestamp,
+                    name: JOINTS,
+                    position: s.measured.to_array(),
+                    velocity: &[],
+                    effort: &[],
+                },
             )?;
             let r = &s.reference;
             self.put(
@@ -317,7 +329,7 @@ impl McapLog {
                 },
             )?;
         }
-        if k % u64::from(self.opts.frames_every) == 0 {
+        if k.is_multiple_of(u64::from(self.opts.frames_every)) {
             let (a1, a2) = (self.arm.a1(), self.arm.a2());
             let tf = |parent, child, x: f64, theta: f64| FrameTransform {
                 timestamp,
@@ -335,7 +347,7 @@ impl McapLog {
             };
             self.put(5, t_ns, &msg)?;
         }
-        if k % u64::from(self.opts.scene_every) == 0 {
+        if k.is_multiple_of(u64::from(self.opts.scene_every)) {
             let msg = self.arm_scene(t_ns);
             self.put(6, t_ns, &msg)?;
         }
@@ -348,20 +360,25 @@ impl McapLog {
         let link_entity = |i: usize, frame: &str, z: f64, rgb: [f64; 3]| {
             let body = links[i].body();
             let h = links[i].height_m;
-            entity(t_ns, frame, frame, json!({
-                "cubes": [{
-                    "pose": {"position": Vector3 { x: body.center_x_m(), y: 0.0, z }, "orientation": Quaternion::about_z(0.0)},
-                    "size": Vector3 { x: 2.0 * body.half_length_m(), y: 2.0 * body.half_width_m, z: h },
-                    "color": color(rgb[0], rgb[1], rgb[2], 0.85)
-                }],
-                "cylinders": [{
-                    "pose": identity_pose(z),
-                    "size": Vector3 { x: 0.6 * links[i].width_m, y: 0.6 * links[i].width_m, z: 1.2 * h },
-                    "bottom_scale": 1.0,
-                    "top_scale": 1.0,
-                    "color": color(0.2, 0.2, 0.2, 1.0)
-                }]
-            }))
+            entity(
+                t_ns,
+                frame,
+                frame,
+                json!({
+                    "cubes": [{
+                        "pose": {"position": Vector3 { x: body.center_x_m(), y: 0.0, z }, "orientation": Quaternion::about_z(0.0)},
+                        "size": Vector3 { x: 2.0 * body.half_length_m(), y: 2.0 * body.half_width_m, z: h },
+                        "color": color(rgb[0], rgb[1], rgb[2], 0.85)
+                    }],
+                    "cylinders": [{
+                        "pose": identity_pose(z),
+                        "size": Vector3 { x: 0.6 * links[i].width_m, y: 0.6 * links[i].width_m, z: 1.2 * h },
+                        "bottom_scale": 1.0,
+                        "top_scale": 1.0,
+                        "color": color(0.2, 0.2, 0.2, 1.0)
+                    }]
+                }),
+            )
         };
         let h1 = links[0].height_m;
         json!({
@@ -390,10 +407,13 @@ impl McapLog {
         let result = (|| {
             writer.finish().map_err(|source| Error::Mcap { path: partial.clone(), source })?;
             let buffered = writer.into_inner();
-            let file = buffered.into_inner().map_err(|e| Error::Io { path: partial.clone(), source: e.into_error() })?;
+            let file = buffered
+                .into_inner()
+                .map_err(|e| Error::Io { path: partial.clone(), source: e.into_error() })?;
             file.sync_all().map_err(|source| Error::Io { path: partial.clone(), source })?;
             drop(file);
-            std::fs::rename(&partial, &self.path).map_err(|source| Error::Io { path: self.path.clone(), source })
+            std::fs::rename(&partial, &self.path)
+                .map_err(|source| Error::Io { path: self.path.clone(), source })
         })();
         if result.is_err() {
             let _ = std::fs::remove_file(&partial);

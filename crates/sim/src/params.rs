@@ -18,8 +18,10 @@
 //!
 //! Without a drive the command is the joint torque in N·m (the Simscape model's input).
 
-use crate::error::{Result, finite, non_negative, positive};
+use twolink_ctrl::LAB_OUTPUT_LIMIT;
+
 use crate::Error;
+use crate::error::{Result, finite, non_negative, positive};
 
 /// Viscous and Coulomb friction with stiction, per joint `[joint 1, joint 2]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,8 +238,8 @@ impl Drive {
     /// (see `docs/control.md`).
     pub fn lab() -> Self {
         Self {
-            command_limit: 3.14,
-            volts_per_unit: 10.0 / 3.14,
+            command_limit: LAB_OUTPUT_LIMIT,
+            volts_per_unit: 10.0 / LAB_OUTPUT_LIMIT,
             amps_per_volt: lab::AMPS_PER_VOLT,
             torque_per_amp_nm: lab::TORQUE_PER_AMP_NM,
             current_time_constant_s: lab::CURRENT_TIME_CONSTANT_S,

@@ -113,15 +113,22 @@ impl Plant {
         arm.check_limits(start)?;
         let mut world = PhysicsWorld::new();
         world.gravity = rvec(0.0, 0.0);
-        world.integration_parameters =
-            IntegrationParameters { dt: params.step_s, num_solver_iterations: params.substeps, ..Default::default() };
+        world.integration_parameters = IntegrationParameters {
+            dt: params.step_s,
+            num_solver_iterations: params.substeps,
+            ..Default::default()
+        };
 
         let base = world.insert_body(RigidBodyBuilder::fixed());
         let masses = arm.masses();
         let link = |i: usize| {
             let m = masses[i];
             RigidBodyBuilder::dynamic()
-                .additional_mass_properties(MassProperties::new(rvec(m.com_m, 0.0), m.mass_kg, m.inertia_kg_m2))
+                .additional_mass_properties(MassProperties::new(
+                    rvec(m.com_m, 0.0),
+                    m.mass_kg,
+                    m.inertia_kg_m2,
+                ))
                 .angular_damping(0.0)
                 .linear_damping(0.0)
                 .can_sleep(false)
@@ -129,7 +136,8 @@ impl Plant {
         let link1 = world.insert_body(link(0));
         let link2 = world.insert_body(link(1));
         let joint1 = RevoluteJointBuilder::new().local_anchor1(rvec(0.0, 0.0)).local_anchor2(rvec(0.0, 0.0));
-        let joint2 = RevoluteJointBuilder::new().local_anchor1(rvec(arm.a1(), 0.0)).local_anchor2(rvec(0.0, 0.0));
+        let joint2 =
+            RevoluteJointBuilder::new().local_anchor1(rvec(arm.a1(), 0.0)).local_anchor2(rvec(0.0, 0.0));
         let j1 = world.insert_multibody_joint(base, link1, joint1);
         let j2 = world.insert_multibody_joint(link1, link2, joint2);
         let (Some(j1), Some(joint2)) = (j1, j2) else {
@@ -163,7 +171,8 @@ impl Plant {
         let (mb, _) = world.multibody_joints.get_mut(self.joint2).expect("joint 2 exists");
         // the root's type (fixed) is settled here, which fixes the generalized coordinates
         mb.forward_kinematics(&world.bodies, true);
-        self.dofs = self.link_ids.map(|l| mb.link(l).expect("a joint's link is in its multibody").assembly_id());
+        self.dofs =
+            self.link_ids.map(|l| mb.link(l).expect("a joint's link is in its multibody").assembly_id());
         let dofs = self.dofs;
         let mut disp = [0.0; 2];
         disp[dofs[0]] = start.q1;
@@ -227,8 +236,8 @@ impl Plant {
                     1.0
                 };
                 let mut out = Actuation::default();
-                for j in 0..2 {
-                    let u = command[j].clamp(-d.command_limit, d.command_limit);
+                for (j, c) in command.iter().enumerate() {
+                    let u = c.clamp(-d.command_limit, d.command_limit);
                     let setpoint_a = u * d.volts_per_unit * d.amps_per_volt[j];
                     self.current_a[j] += alpha * (setpoint_a - self.current_a[j]);
                     out.command[j] = u;

@@ -35,7 +35,9 @@ impl Reference {
     pub fn sample(&self, t_s: f64) -> Sample {
         match self {
             Reference::Trajectory(tr) => tr.sample(t_s),
-            Reference::Step { from, to, at_s } => Sample::at_rest(t_s, if t_s >= *at_s { *to } else { *from }),
+            Reference::Step { from, to, at_s } => {
+                Sample::at_rest(t_s, if t_s >= *at_s { *to } else { *from })
+            }
         }
     }
 
@@ -128,7 +130,8 @@ pub fn run(
         log.controlled = [pids[0].is_some(), pids[1].is_some()];
         // the reference tip path at 100 Hz (or every step, if slower)
         let every = ((0.01 / dt).round() as usize).max(1);
-        let path: Vec<_> = (0..rows).step_by(every).map(|k| arm.tip(reference.sample(k as f64 * dt).q)).collect();
+        let path: Vec<_> =
+            (0..rows).step_by(every).map(|k| arm.tip(reference.sample(k as f64 * dt).q)).collect();
         log.write_reference_path(0.0, &path)?;
     }
     let mut samples = Vec::with_capacity(rows);

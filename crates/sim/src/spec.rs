@@ -186,7 +186,9 @@ fn resolve<T: Copy>(
     if !on && has_overrides {
         return Err(Error::Invalid {
             field: format!("plant.{table}"),
-            problem: format!("values are given but the {table} is off (add `enabled = true`, or remove them)"),
+            problem: format!(
+                "values are given but the {table} is off (add `enabled = true`, or remove them)"
+            ),
         });
     }
     Ok(on.then(|| preset.unwrap_or(lab)))
@@ -238,10 +240,11 @@ impl PlantSpec {
             x
         });
         let e = self.encoder.clone().unwrap_or_default();
-        p.encoder = resolve("encoder", p.encoder, Encoder::lab(), e.enabled, e.counts_per_rev.is_some())?.map(|mut x| {
-            set(&mut x.counts_per_rev, e.counts_per_rev);
-            x
-        });
+        p.encoder = resolve("encoder", p.encoder, Encoder::lab(), e.enabled, e.counts_per_rev.is_some())?
+            .map(|mut x| {
+                set(&mut x.counts_per_rev, e.counts_per_rev);
+                x
+            });
         let n = self.noise.clone().unwrap_or_default();
         let overrides = n.std_rad.is_some() || n.seed.is_some();
         p.noise = resolve("noise", p.noise, Noise::lab(), n.enabled, overrides)?.map(|mut x| {

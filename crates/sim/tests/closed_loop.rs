@@ -106,13 +106,16 @@ fn lab_step_tests_are_near_the_thesis_measurements() {
 #[test]
 fn the_quintic_lab_path_is_followed_without_overshoot() {
     let goal = JointPos::new(2.0 * PI / 3.0, -FRAC_PI_2);
-    for (arm, plant, gains) in [(Arm::lab(), PlantParams::lab(), lab_gains()), (Arm::sim(), PlantParams::ideal(), sim_gains())] {
+    for (arm, plant, gains) in
+        [(Arm::lab(), PlantParams::lab(), lab_gains()), (Arm::sim(), PlantParams::ideal(), sim_gains())]
+    {
         let out = run(&arm, &plant, &lab_path(), gains, &RunOptions::default(), None).unwrap();
         let e = out.tracking_errors(&arm);
         println!("tracking {e:?}");
         for j in 0..2 {
             let sign = goal[j].signum();
-            let past = out.samples.iter().map(|s| sign * (s.q[j] - goal[j])).fold(f64::NEG_INFINITY, f64::max);
+            let past =
+                out.samples.iter().map(|s| sign * (s.q[j] - goal[j])).fold(f64::NEG_INFINITY, f64::max);
             assert!(past < 0.01 * goal[j].abs(), "joint {j} passes its goal by {past} rad");
             assert!(e.max_abs_rad[j] < 0.2, "{e:?}");
         }
@@ -125,6 +128,7 @@ fn bad_run_options_name_the_field() {
     let e = run(&Arm::sim(), &PlantParams::ideal(), &lab_path(), sim_gains(), &opts, None).unwrap_err();
     assert_eq!(e.to_string(), "run.duration_s = -1 is out of range: must be positive");
     let bad = [JointControl::Pid(PidParams { n: -1.0, ..PidParams::sim(0) }), JointControl::Free];
-    let e = run(&Arm::sim(), &PlantParams::ideal(), &lab_path(), bad, &RunOptions::default(), None).unwrap_err();
+    let e =
+        run(&Arm::sim(), &PlantParams::ideal(), &lab_path(), bad, &RunOptions::default(), None).unwrap_err();
     assert!(e.to_string().starts_with("joint1 controller: n = -1"), "{e}");
 }

@@ -1,4 +1,6 @@
 //! Integration tests of `twolink-sim` (one binary, as STYLE.md asks).
+// helpers outside #[test] functions unwrap too: a failure there is a test failure
+#![allow(clippy::unwrap_used)]
 
 mod closed_loop;
 mod mcap_log;

@@ -90,7 +90,8 @@ fn frames_and_scene_follow_the_arm() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.mcap");
     let arm = Arm::sim();
-    let mut log = McapLog::create(&path, &arm, &LogOptions { frames_every: 1, ..LogOptions::default() }).unwrap();
+    let mut log =
+        McapLog::create(&path, &arm, &LogOptions { frames_every: 1, ..LogOptions::default() }).unwrap();
     let joints = [JointControl::Pid(PidParams::sim(0)), JointControl::Pid(PidParams::sim(1))];
     let opts = RunOptions { duration_s: 0.5, ..RunOptions::default() };
     let out = run(&arm, &PlantParams::ideal(), &reference(), joints, &opts, Some(&mut log)).unwrap();
@@ -106,7 +107,12 @@ fn frames_and_scene_follow_the_arm() {
                 // composing world→link1→link2→tip gives kin's FK of the logged true angles
                 let q = out.samples[k].q;
                 let t = &v["transforms"];
-                let angle = |i: usize| 2.0 * t[i]["rotation"]["z"].as_f64().unwrap().atan2(t[i]["rotation"]["w"].as_f64().unwrap());
+                let angle = |i: usize| {
+                    2.0 * t[i]["rotation"]["z"]
+                        .as_f64()
+                        .unwrap()
+                        .atan2(t[i]["rotation"]["w"].as_f64().unwrap())
+                };
                 let (q1, q2) = (angle(0), angle(1));
                 let a1 = t[1]["translation"]["x"].as_f64().unwrap();
                 let a2 = t[2]["translation"]["x"].as_f64().unwrap();
@@ -142,6 +148,7 @@ fn an_unfinished_log_leaves_no_file() {
         drop(log);
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
-    let e = McapLog::create(dir.path().join("no/such/dir/x.mcap"), &Arm::sim(), &LogOptions::default()).unwrap_err();
+    let e = McapLog::create(dir.path().join("no/such/dir/x.mcap"), &Arm::sim(), &LogOptions::default())
+        .unwrap_err();
     assert!(e.to_string().contains("x.mcap.partial"), "{e}");
 }

@@ -74,7 +74,9 @@ fn a_free_joint_conserves_angular_momentum() {
         // the momentum joint 2's motion puts into p1, which joint 1's motion must cancel
         max_coupling = max_coupling.max((arm.mass_matrix(s.q)[(0, 1)] * s.qd.y).abs());
     }
-    println!("free joint: max |p1| = {max_p1:.2e}, max |M12·q̇2| = {max_coupling:.2e}, max |q̇1| = {max_qd1:.2}");
+    println!(
+        "free joint: max |p1| = {max_p1:.2e}, max |M12·q̇2| = {max_coupling:.2e}, max |q̇1| = {max_qd1:.2}"
+    );
     assert!(max_qd1 > 0.1, "joint 2's motion swings joint 1: {max_qd1}");
     assert!(max_p1 < 5e-3 * max_coupling, "p1 = {max_p1}, coupling {max_coupling}");
 }
@@ -134,7 +136,7 @@ fn drive_scales_clamps_and_lags() {
     assert_eq!(plant.torque_per_unit_nm(), per_unit);
     let a = plant.step([1.0, -10.0]).unwrap();
     assert!((a.torque_nm.x - per_unit[0]).abs() < 1e-12);
-    assert_eq!(a.command, [1.0, -3.14], "clamped at the ±10 V of the DAC");
+    assert_eq!(a.command, [1.0, -twolink_ctrl::LAB_OUTPUT_LIMIT], "clamped at the ±10 V of the DAC");
     assert!((a.current_a[1] + 10.0 * drive.amps_per_volt[1]).abs() < 1e-12, "-3.14 → -10 V");
 
     // with the current loop: after one step of 1 ms the current is 1 − e^(−1 ms/τ) of its set-point
@@ -150,8 +152,18 @@ fn rotor_inertia_slows_the_joint() {
     let arm = Arm::lab();
     let accel = |rotor: f64| {
         let drive = Drive { rotor_inertia_kg_m2: [0.0, rotor], current_time_constant_s: 0.0, ..Drive::lab() };
-        let friction = Friction { coulomb_nm: [1e4, 0.0], breakaway_nm: [1e4, 0.0], viscous_nm_s_rad: [0.0; 2], ..Friction::lab() };
-        let p = PlantParams { drive: Some(drive), friction: Some(friction), step_s: 1e-4, ..PlantParams::ideal() };
+        let friction = Friction {
+            coulomb_nm: [1e4, 0.0],
+            breakaway_nm: [1e4, 0.0],
+            viscous_nm_s_rad: [0.0; 2],
+            ..Friction::lab()
+        };
+        let p = PlantParams {
+            drive: Some(drive),
+            friction: Some(friction),
+            step_s: 1e-4,
+            ..PlantParams::ideal()
+        };
         let mut plant = Plant::new(&arm, &p, JointPos::ZERO).unwrap();
         plant.step([0.0, 1.0]).unwrap();
         plant.state().qd.y / 1e-4
@@ -171,7 +183,10 @@ fn bad_parameters_name_the_field() {
     let e = Plant::new(&arm, &p, JointPos::ZERO).unwrap_err();
     assert!(e.to_string().starts_with("plant.friction.breakaway_nm[1]: the breakaway torque"), "{e}");
     let p = PlantParams { step_s: f64::NAN, ..PlantParams::ideal() };
-    assert_eq!(Plant::new(&arm, &p, JointPos::ZERO).unwrap_err().to_string(), "plant.step_s must be a finite number, got NaN");
+    assert_eq!(
+        Plant::new(&arm, &p, JointPos::ZERO).unwrap_err().to_string(),
+        "plant.step_s must be a finite number, got NaN"
+    );
     let e = Plant::new(&arm, &PlantParams::ideal(), JointPos::new(4.0, 0.0)).unwrap_err();
     assert!(e.to_string().starts_with("start pose: q1 = 4.000000 rad"), "{e}");
     let mut plant = Plant::new(&arm, &PlantParams::ideal(), JointPos::ZERO).unwrap();

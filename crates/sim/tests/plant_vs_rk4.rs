@@ -38,7 +38,9 @@ fn rapier_matches_rk4_within_a_milliradian_and_converges_first_order() {
     for arm in [Arm::sim(), Arm::lab()] {
         let (e4, v4) = max_errors(&arm, 4);
         let (e8, _) = max_errors(&arm, 8);
-        println!("plant vs RK4, 2 s, 1 kHz: 4 substeps max |Δq| = {e4:.2e} rad, max |Δq̇| = {v4:.2e} rad/s; 8 substeps {e8:.2e} rad");
+        println!(
+            "plant vs RK4, 2 s, 1 kHz: 4 substeps max |Δq| = {e4:.2e} rad, max |Δq̇| = {v4:.2e} rad/s; 8 substeps {e8:.2e} rad"
+        );
         assert!(e4 < 1e-3, "4 substeps: {e4}");
         assert!(v4 < 5e-3, "4 substeps: {v4}");
         // rapier's sub-steps integrate semi-implicitly (first order): halving h halves the error,

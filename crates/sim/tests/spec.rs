@@ -41,10 +41,22 @@ fn errors_name_the_field() {
     let cases = [
         ("step_s = 0.0", "plant.step_s = 0 is out of range: must be positive"),
         ("substeps = 0", "plant.substeps = 0 is out of range: must be 1 to 64"),
-        ("preset = \"lab\"\n[friction]\ncoulomb_nm = [0.1, -0.2]", "plant.friction.coulomb_nm[1] = -0.2 is out of range: must be zero or positive"),
-        ("preset = \"lab\"\n[noise]\nstd_rad = [0.0, nan]", "plant.noise.std_rad[1] must be a finite number, got NaN"),
-        ("preset = \"lab\"\n[encoder]\ncounts_per_rev = [2, 22800]", "plant.encoder.counts_per_rev[0] = 2 is out of range: must be at least 4"),
-        ("[noise]\nseed = 3", "plant.noise: values are given but the noise is off (add `enabled = true`, or remove them)"),
+        (
+            "preset = \"lab\"\n[friction]\ncoulomb_nm = [0.1, -0.2]",
+            "plant.friction.coulomb_nm[1] = -0.2 is out of range: must be zero or positive",
+        ),
+        (
+            "preset = \"lab\"\n[noise]\nstd_rad = [0.0, nan]",
+            "plant.noise.std_rad[1] must be a finite number, got NaN",
+        ),
+        (
+            "preset = \"lab\"\n[encoder]\ncounts_per_rev = [2, 22800]",
+            "plant.encoder.counts_per_rev[0] = 2 is out of range: must be at least 4",
+        ),
+        (
+            "[noise]\nseed = 3",
+            "plant.noise: values are given but the noise is off (add `enabled = true`, or remove them)",
+        ),
     ];
     for (text, message) in cases {
         assert_eq!(parse(text).build().unwrap_err().to_string(), message, "{text}");
