@@ -413,3 +413,41 @@ pub fn scene_update_schema() -> (&'static str, Value) {
         ),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_split_into_seconds_and_nanoseconds() {
+        assert_eq!(Time::from_ns(2_500_000_001), Time { sec: 2, nsec: 500_000_001 });
+        assert_eq!(Time::from_ns(0), Time { sec: 0, nsec: 0 });
+    }
+
+    #[test]
+    fn planar_quaternions_are_unit_and_double_cover() {
+        for theta in [-3.0, -0.5, 0.0, 1.0, 3.1] {
+            let q = Quaternion::about_z(theta);
+            assert!((q.z * q.z + q.w * q.w - 1.0).abs() < 1e-15);
+            assert!((2.0 * q.z.atan2(q.w) - theta).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn schemas_are_titled_and_require_their_properties() {
+        for (name, schema) in [
+            joint_state_schema(),
+            joint_reference_schema(),
+            pid_schema(),
+            tip_schema(),
+            frame_transforms_schema(),
+            scene_update_schema(),
+        ] {
+            assert_eq!(schema["title"], name);
+            let props: Vec<&String> = schema["properties"].as_object().unwrap().keys().collect();
+            let required: Vec<&str> =
+                schema["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+            assert_eq!(props.len(), required.len(), "{name}");
+        }
+    }
+}

@@ -112,17 +112,17 @@ impl Default for PlantParams {
 /// The lab values; see `docs/control.md` for where each comes from.
 pub(crate) mod lab {
     /// Viscous friction at the joint, N·m·s/rad.
-    pub const VISCOUS_NM_S_RAD: [f64; 2] = [0.08, 0.04];
+    pub const VISCOUS_NM_S_RAD: [f64; 2] = [0.37, 0.41];
     /// Coulomb friction at the joint, N·m.
-    pub const COULOMB_NM: [f64; 2] = [0.12, 0.06];
+    pub const COULOMB_NM: [f64; 2] = [0.45, 0.052];
     /// Breakaway torque at the joint, N·m.
-    pub const BREAKAWAY_NM: [f64; 2] = [0.18, 0.09];
+    pub const BREAKAWAY_NM: [f64; 2] = [0.61, 0.13];
     /// Below this a joint counts as at rest, rad/s.
     pub const STICK_VELOCITY_RAD_S: f64 = 1e-3;
     /// Amplifier gain, A/V.
     pub const AMPS_PER_VOLT: [f64; 2] = [0.5, 0.5];
     /// Joint torque per motor ampere, N·m/A.
-    pub const TORQUE_PER_AMP_NM: [f64; 2] = [0.2, 0.1];
+    pub const TORQUE_PER_AMP_NM: [f64; 2] = [0.628, 0.835];
     /// Current-loop time constant, s.
     pub const CURRENT_TIME_CONSTANT_S: f64 = 3e-4;
     /// Reflected rotor inertia, kg·m².
@@ -259,5 +259,26 @@ impl Noise {
     /// 0.3 count of jitter on both joints, seed 1.
     pub fn lab() -> Self {
         Self { std_rad: [lab::NOISE_STD_RAD; 2], seed: lab::SEED }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lab_chain_maps_full_command_to_ten_volts() {
+        let d = Drive::lab();
+        assert!((d.command_limit * d.volts_per_unit - 10.0).abs() < 1e-12);
+        let k = d.torque_per_unit_nm();
+        assert!((k[0] - 10.0 / LAB_OUTPUT_LIMIT * d.amps_per_volt[0] * d.torque_per_amp_nm[0]).abs() < 1e-12);
+        assert!((Encoder::lab().resolution_rad()[1] * 22_800.0 - std::f64::consts::TAU).abs() < 1e-12);
+    }
+
+    #[test]
+    fn presets_validate() {
+        PlantParams::ideal().validate().unwrap();
+        PlantParams::lab().validate().unwrap();
+        assert_eq!(PlantParams::default(), PlantParams::ideal());
     }
 }

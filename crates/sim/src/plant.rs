@@ -312,3 +312,21 @@ fn gaussian_pair(rng: &mut ChaCha8Rng) -> [f64; 2] {
     let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
     [r * c, r * s]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_muller_gives_unit_normals() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = 20_000;
+        let xs: Vec<f64> = (0..n / 2).flat_map(|_| gaussian_pair(&mut rng)).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        let within_1 = xs.iter().filter(|x| x.abs() < 1.0).count() as f64 / n as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!((var - 1.0).abs() < 0.03, "{var}");
+        assert!((within_1 - 0.6827).abs() < 0.01, "{within_1}");
+    }
+}

@@ -102,24 +102,23 @@ fn lab_step_tests_are_near_the_thesis_measurements() {
     assert!(j1.samples.iter().any(|s| s.feedback[0].saturated));
 }
 
-/// "Quintic paths are followed without overshoot" (SPEC §6), on both plants.
+/// "Quintic paths are followed without overshoot" (SPEC §6, the lab arm), and "in simulation,
+/// joint 1 lagged less than 0.1 rad" (the ideal plant with the sim gains).
 #[test]
-fn the_quintic_lab_path_is_followed_without_overshoot() {
+fn the_quintic_lab_path_is_followed_as_in_the_thesis() {
     let goal = JointPos::new(2.0 * PI / 3.0, -FRAC_PI_2);
-    for (arm, plant, gains) in
-        [(Arm::lab(), PlantParams::lab(), lab_gains()), (Arm::sim(), PlantParams::ideal(), sim_gains())]
-    {
-        let out = run(&arm, &plant, &lab_path(), gains, &RunOptions::default(), None).unwrap();
-        let e = out.tracking_errors(&arm);
-        println!("tracking {e:?}");
-        for j in 0..2 {
-            let sign = goal[j].signum();
-            let past =
-                out.samples.iter().map(|s| sign * (s.q[j] - goal[j])).fold(f64::NEG_INFINITY, f64::max);
-            assert!(past < 0.01 * goal[j].abs(), "joint {j} passes its goal by {past} rad");
-            assert!(e.max_abs_rad[j] < 0.2, "{e:?}");
-        }
+    let lab = run(&Arm::lab(), &PlantParams::lab(), &lab_path(), lab_gains(), &RunOptions::default(), None)
+        .unwrap();
+    for j in 0..2 {
+        let sign = goal[j].signum();
+        let past = lab.samples.iter().map(|s| sign * (s.q[j] - goal[j])).fold(f64::NEG_INFINITY, f64::max);
+        assert!(past < 0.005 * goal[j].abs(), "lab joint {j} passes its goal by {past} rad");
     }
+    let ideal =
+        run(&Arm::sim(), &PlantParams::ideal(), &lab_path(), sim_gains(), &RunOptions::default(), None)
+            .unwrap();
+    let e = ideal.tracking_errors(&Arm::sim());
+    assert!(e.max_abs_rad[0] < 0.1 && e.max_abs_rad[1] < 0.1, "{e:?}");
 }
 
 #[test]
