@@ -40,6 +40,11 @@ fn rk4_agreement() -> Result<()> {
     Ok(())
 }
 
+/// Radians with 4 decimals, or in scientific notation below a tenth of a milliradian.
+fn rad(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-4 { format!("{v:.1e}") } else { format!("{v:.4}") }
+}
+
 fn fmt_t(t: Option<f64>) -> String {
     t.map_or("never".into(), |t| format!("{t:.2} s"))
 }
@@ -118,17 +123,17 @@ fn tracking() -> Result<()> {
                 .collect();
             let last = out.samples.last().map_or(JointPos::ZERO, |s| goal - s.measured);
             println!(
-                "| {name} | {} | {:.4} rad | {:.4} rad | {:.4} rad | {:.4} rad | {:.1} mm | {:.4}, {:.4} rad | {:.4}, {:.4} rad |",
+                "| {name} | {} | {} rad | {} rad | {} rad | {} rad | {:.2} mm | {}, {} rad | {}, {} rad |",
                 if feedforward { "on" } else { "off" },
-                e.max_abs_rad[0],
-                e.rms_rad[0],
-                e.max_abs_rad[1],
-                e.rms_rad[1],
+                rad(e.max_abs_rad[0]),
+                rad(e.rms_rad[0]),
+                rad(e.max_abs_rad[1]),
+                rad(e.rms_rad[1]),
                 1e3 * e.max_tip_m,
-                past[0],
-                past[1],
-                last.q1,
-                last.q2
+                rad(past[0]),
+                rad(past[1]),
+                rad(last.q1),
+                rad(last.q2)
             );
         }
     }

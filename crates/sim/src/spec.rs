@@ -10,16 +10,16 @@
 //!
 //! [plant.friction]                   # each sub-table: `enabled` and overrides, all optional
 //! enabled = true
-//! viscous_nm_s_rad = [0.08, 0.04]
-//! coulomb_nm = [0.12, 0.06]
-//! breakaway_nm = [0.18, 0.09]
+//! viscous_nm_s_rad = [0.37, 0.41]
+//! coulomb_nm = [0.45, 0.052]
+//! breakaway_nm = [0.61, 0.13]
 //! stick_velocity_rad_s = 0.001
 //!
 //! [plant.drive]
 //! command_limit = 3.14
-//! volts_per_unit = 3.1847
+//! volts_per_unit = 3.1847                # 10 V / 3.14
 //! amps_per_volt = [0.5, 0.5]
-//! torque_per_amp_nm = [0.2, 0.1]
+//! torque_per_amp_nm = [0.628, 0.835]
 //! current_time_constant_s = 0.0003
 //! rotor_inertia_kg_m2 = [0.02, 0.01]
 //!
