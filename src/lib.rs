@@ -5,3 +5,4 @@
 
 pub use twolink_ctrl as ctrl;
 pub use twolink_kin as kin;
+pub use twolink_sim as sim;
