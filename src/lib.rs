@@ -3,4 +3,5 @@
 //! The root package ties the library crates together; today it re-exports them under one name.
 //! The arm model, kinematics and dynamics live in [`kin`].
 
+pub use twolink_cspace as cspace;
 pub use twolink_kin as kin;

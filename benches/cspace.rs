@@ -1,0 +1,2 @@
+//! C-space builds and the segment check (written in full later).
+fn main() {}

@@ -1,0 +1,342 @@
+//! The exact-geometry checker, and the only module that touches parry: each link body as a parry
+//! cuboid posed by `kin`'s FK, each workspace obstacle as parry balls and convex polygons, joint
+//! boxes tested directly. It answers, for one configuration, which link meets which obstacle,
+//! whether the arm is free with a margin, and the clearance in metres. It is the reference the
+//! fast grid builders are tested against, and what the planner's and the `plan` pipeline's
+//! checks of a path call. Public signatures speak `twolink` types only; the glam conversions
+//! live here.
+
+use std::fmt;
+
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::{Ball, ConvexPolygon as ParryPolygon, Cuboid, Shape};
+use twolink_kin::{Arm, Isometry2, JointPos, Point2};
+
+use crate::obstacle::{Geometry, Obstacles};
+
+/// The part of the arm in a contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Part {
+    /// Link 1 (base to elbow).
+    Link1,
+    /// Link 2 (elbow to tip).
+    Link2,
+    /// The configuration itself lies in a joint-space box.
+    Joints,
+}
+
+impl Part {
+    /// 1 or 2 for a link, `None` for a joint-space box.
+    pub fn link_number(self) -> Option<u8> {
+        match self {
+            Part::Link1 => Some(1),
+            Part::Link2 => Some(2),
+            Part::Joints => None,
+        }
+    }
+}
+
+impl fmt::Display for Part {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Part::Link1 => "link 1",
+            Part::Link2 => "link 2",
+            Part::Joints => "the configuration",
+        })
+    }
+}
+
+/// One contact: a part of the arm within the margin of an obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// Which part.
+    pub part: Part,
+    /// Index of the obstacle in the scene's list.
+    pub obstacle: usize,
+    /// Its kind (`"circle"`, ...).
+    pub kind: &'static str,
+    /// Its name, if it has one.
+    pub name: Option<String>,
+    /// Distance between the link body and the obstacle, metres (0 when they touch or overlap,
+    /// and for a joint box).
+    pub distance_m: f64,
+}
+
+impl fmt::Display for Contact {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.part {
+            Part::Joints => "lies in",
+            _ if self.distance_m > 0.0 => "is within the margin of",
+            _ => "hits",
+        };
+        write!(f, "{} {what} obstacles[{}] ({}", self.part, self.obstacle, self.kind)?;
+        if let Some(n) = &self.name {
+            write!(f, " {n:?}")?;
+        }
+        write!(f, ")")?;
+        if self.distance_m > 0.0 {
+            write!(f, " ({:.4} m away)", self.distance_m)?;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug)]
+enum ParryShape {
+    Ball(Pose, Ball),
+    Polygon(ParryPolygon),
+}
+
+#[derive(Clone, Debug)]
+struct Entry {
+    index: usize,
+    kind: &'static str,
+    name: Option<String>,
+    shapes: Vec<ParryShape>,
+    /// Bounding circle (centre, radius) for a quick distance lower bound.
+    bounds: (Point2, f64),
+}
+
+#[derive(Clone, Debug)]
+struct JointBox {
+    index: usize,
+    kind: &'static str,
+    name: Option<String>,
+    min: JointPos,
+    max: JointPos,
+}
+
+/// The exact collision checker of an arm among its obstacles.
+#[derive(Clone, Debug)]
+pub struct Checker {
+    arm: Arm,
+    links: [(Cuboid, f64); 2],
+    reach: [f64; 2],
+    entries: Vec<Entry>,
+    boxes: Vec<JointBox>,
+}
+
+fn vec2(p: Point2) -> Vector {
+    Vector::new(p.x, p.y)
+}
+
+impl Checker {
+    /// Builds the parry shapes.
+    ///
+    /// ```
+    /// use twolink_cspace::{Checker, ObstacleSpec, Obstacles, Part};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// let specs = [ObstacleSpec::Circle { name: Some("bottle".into()), center_m: [0.25, 0.0], radius_m: 0.03 }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let checker = Checker::new(&arm, &obstacles);
+    /// let hit = checker.contacts(JointPos::new(0.0, 0.0), 0.0);
+    /// assert_eq!(hit.len(), 1);
+    /// assert_eq!((hit[0].part, hit[0].obstacle), (Part::Link1, 0));
+    /// assert_eq!(hit[0].to_string(), r#"link 1 hits obstacles[0] (circle "bottle")"#);
+    /// // arm pointing straight up: 0.25 m clear of the bottle's edge minus the link's half width
+    /// let c = checker.clearance(JointPos::new(std::f64::consts::FRAC_PI_2, 0.0));
+    /// assert!((c - (0.25 - 0.05 - 0.03)).abs() < 1e-9);
+    /// ```
+    pub fn new(arm: &Arm, obstacles: &Obstacles) -> Checker {
+        let links = arm.links().map(|l| {
+            let b = l.body();
+            (Cuboid::new(Vector::new(b.half_length_m(), b.half_width_m)), b.center_x_m())
+        });
+        let reach = arm.links().map(|l| l.body().reach_m());
+        let mut entries = Vec::new();
+        let mut boxes = Vec::new();
+        for (index, o) in obstacles.iter().enumerate() {
+            let (kind, name) = (o.kind(), o.name().map(str::to_owned));
+            match o.geometry() {
+                Geometry::Circle { center, radius_m } => entries.push(Entry {
+                    index,
+                    kind,
+                    name,
+                    shapes: vec![ParryShape::Ball(
+                        Pose::from_translation(vec2(*center)),
+                        Ball::new(*radius_m),
+                    )],
+                    bounds: (*center, *radius_m),
+                }),
+                Geometry::Region { pieces } => {
+                    let shapes = pieces
+                        .iter()
+                        .map(|p| {
+                            let pts: Vec<Vector> = p.vertices().iter().map(|v| vec2(*v)).collect();
+                            match ParryPolygon::from_convex_polyline_unmodified(pts.clone())
+                                .or_else(|| ParryPolygon::from_convex_hull(&pts))
+                            {
+                                Some(poly) => ParryShape::Polygon(poly),
+                                // a sliver parry cannot represent: its bounding disk (conservative)
+                                None => {
+                                    let (c, r) = p.bounding_circle();
+                                    ParryShape::Ball(Pose::from_translation(vec2(c)), Ball::new(r.max(1e-12)))
+                                }
+                            }
+                        })
+                        .collect();
+                    let bounds = o.bounding_circle().unwrap_or((Point2::origin(), f64::INFINITY));
+                    entries.push(Entry { index, kind, name, shapes, bounds });
+                }
+                Geometry::JointBox { min, max } => {
+                    boxes.push(JointBox { index, kind, name, min: *min, max: *max })
+                }
+            }
+        }
+        Checker { arm: *arm, links, reach, entries, boxes }
+    }
+
+    /// The arm the checker was built for.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    fn link_pose(&self, world_from_link: Isometry2, link: usize) -> Pose {
+        let offset = world_from_link * Point2::new(self.links[link].1, 0.0);
+        Pose::new(vec2(offset), world_from_link.rotation.angle())
+    }
+
+    /// Distance between link `link` (posed at `pose`) and an obstacle entry, metres.
+    fn distance(&self, link: usize, pose: &Pose, e: &Entry) -> f64 {
+        let cuboid = &self.links[link].0;
+        e.shapes
+            .iter()
+            .map(|s| {
+                let (pos2, shape): (Pose, &dyn Shape) = match s {
+                    ParryShape::Ball(p, b) => (*p, b),
+                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                };
+                // every pair used here (cuboid–ball, cuboid–convex polygon) is supported; an
+                // unsupported answer would be a parry regression and counts as touching
+                query::distance(pose, cuboid, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Every part of the arm at `q` within `margin_m` of an obstacle (touching counts), and every
+    /// joint box containing `q`; sorted by obstacle index, then part. Empty when `q` is free.
+    pub fn contacts(&self, q: JointPos, margin_m: f64) -> Vec<Contact> {
+        let mut out = self.workspace_contacts(q, margin_m, false);
+        for b in &self.boxes {
+            if (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2) {
+                out.push(Contact {
+                    part: Part::Joints,
+                    obstacle: b.index,
+                    kind: b.kind,
+                    name: b.name.clone(),
+                    distance_m: 0.0,
+                });
+            }
+        }
+        out.sort_by_key(|c| (c.obstacle, c.part));
+        out
+    }
+
+    fn workspace_contacts(&self, q: JointPos, margin_m: f64, first_only: bool) -> Vec<Contact> {
+        let poses = self.arm.link_poses(q);
+        let joints = [Point2::origin(), self.arm.elbow(q)];
+        let mut out = Vec::new();
+        for e in &self.entries {
+            for link in 0..2 {
+                // bounding-circle lower bound on the distance
+                if (e.bounds.0 - joints[link]).norm() - e.bounds.1 - self.reach[link] > margin_m {
+                    continue;
+                }
+                let pose = self.link_pose(poses.get(link), link);
+                let d = self.distance(link, &pose, e);
+                if d <= margin_m {
+                    out.push(Contact {
+                        part: if link == 0 { Part::Link1 } else { Part::Link2 },
+                        obstacle: e.index,
+                        kind: e.kind,
+                        name: e.name.clone(),
+                        distance_m: d,
+                    });
+                    if first_only {
+                        return out;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The first contact of [`Checker::contacts`], or `None` when `q` is free: which link hits
+    /// which obstacle.
+    pub fn explain(&self, q: JointPos, margin_m: f64) -> Option<Contact> {
+        self.contacts(q, margin_m).into_iter().next()
+    }
+
+    /// True when no link is within `margin_m` of a workspace obstacle (touching is a collision)
+    /// and `q` lies in no joint box.
+    pub fn is_free_exact(&self, q: JointPos, margin_m: f64) -> bool {
+        !self
+            .boxes
+            .iter()
+            .any(|b| (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2))
+            && self.workspace_contacts(q, margin_m, true).is_empty()
+    }
+
+    /// The smallest distance between the link bodies and the workspace obstacles at `q`, metres
+    /// (0 when they touch or overlap). A configuration inside a joint box has clearance 0; with
+    /// no workspace obstacles the clearance is `f64::INFINITY`.
+    pub fn clearance(&self, q: JointPos) -> f64 {
+        self.nearest(q).map_or(f64::INFINITY, |c| c.distance_m)
+    }
+
+    /// The nearest (part, obstacle) pair at `q` and its distance: a joint box containing `q`
+    /// first, else the closest link–workspace-obstacle pair. `None` without obstacles.
+    pub fn nearest(&self, q: JointPos) -> Option<Contact> {
+        if let Some(b) = self
+            .boxes
+            .iter()
+            .find(|b| (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2))
+        {
+            return Some(Contact {
+                part: Part::Joints,
+                obstacle: b.index,
+                kind: b.kind,
+                name: b.name.clone(),
+                distance_m: 0.0,
+            });
+        }
+        let poses = self.arm.link_poses(q);
+        let mut best: Option<Contact> = None;
+        for e in &self.entries {
+            for link in 0..2 {
+                let pose = self.link_pose(poses.get(link), link);
+                let d = self.distance(link, &pose, e);
+                if best.as_ref().is_none_or(|b| d < b.distance_m) {
+                    best = Some(Contact {
+                        part: if link == 0 { Part::Link1 } else { Part::Link2 },
+                        obstacle: e.index,
+                        kind: e.kind,
+                        name: e.name.clone(),
+                        distance_m: d,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    /// Distance from the tip at `q` to the nearest workspace obstacle, metres (0 inside), for the
+    /// `tip` collision mode; `f64::INFINITY` without workspace obstacles.
+    pub fn tip_clearance(&self, q: JointPos) -> f64 {
+        let tip = Ball::new(0.0);
+        let pos = Pose::from_translation(vec2(self.arm.tip(q)));
+        self.entries
+            .iter()
+            .flat_map(|e| &e.shapes)
+            .map(|s| {
+                let (pos2, shape): (Pose, &dyn Shape) = match s {
+                    ParryShape::Ball(p, b) => (*p, b),
+                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                };
+                query::distance(&pos, &tip, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}

@@ -1,0 +1,373 @@
+//! The configuration space: [`CSpace::build`] turns an arm and its obstacles into the bit grid
+//! the planner searches, with one of three builders, and answers the queries on it.
+//!
+//! - `full-link`: both link bodies (the bricks of `kin`), exact. Link 1 depends on `q1` alone, so
+//!   the rows it blocks come from one angular sweep about the base; for every other row the elbow
+//!   is fixed, and the `q2` cells link 2 blocks come from an exact angular sweep about the elbow
+//!   (`sweep.rs`) of the obstacles within its reach, filled as runs of bits.
+//! - `tip`: the same sweep with the tip point as the only body.
+//! - `tip-ik`: the thesis' transform: each obstacle cell of the workspace grid → IK (both
+//!   branches, within the limits) → the nearest C-space cell.
+//!
+//! **Certified cells.** With `certified = true` a cell is free only if the arm is collision-free
+//! (with the margin) at every configuration of the closed cell. Inside a cell each joint is within
+//! `Δ/2` of the centre. A point of link 1 at distance `ρ ≤ r1` from the base moves at most
+//! `ρ·|δ1| ≤ r1·Δ/2`; a point `v` of link 2 (link frame) sits at `elbow(q1) + R(q1 + q2)·v`, so it
+//! moves at most `a1·|δ1| + |v|·|δ1 + δ2| ≤ a1·Δ/2 + r2·Δ`, where `r_k` is the body's reach
+//! ([`twolink_kin::LinkBody::reach_m`]: the farthest body point from its joint axis, overhang and
+//! width included). The tip moves at most `a1·Δ/2 + a2·Δ`. Testing the cell centre with the
+//! margin grown by that bound (plus 1 nm for rounding) therefore certifies the whole cell; with
+//! the closed supercover of [`CSpace::segment_free`], every point of a free segment lies in a free
+//! closed cell, so a free segment is collision-free everywhere, not only at samples.
+
+use std::f64::consts::TAU;
+
+use twolink_kin::{Arm, JointLimits, JointPos, Point2};
+
+use crate::collision::{Checker, Contact};
+use crate::fingerprint::Fnv64;
+use crate::grid::Grid;
+use crate::obstacle::{Geometry, Obstacles};
+use crate::spec::{CSpaceParams, CollisionMode, MAX_CELLS};
+use crate::sweep::{Arc, Body, Piece, Sweeper};
+use crate::workspace::WorkspaceGrid;
+use crate::{Error, Result};
+
+/// Added to every certified growth bound, metres: covers floating-point rounding in the sweep.
+const ROUNDING_SLACK_M: f64 = 1e-9;
+
+/// The distances by which a certified build grows the obstacles, metres (all 0 when not
+/// certified): `link1 = r1·Δ/2`, `link2 = a1·Δ/2 + r2·Δ`, `tip = a1·Δ/2 + a2·Δ`, each plus 1 nm.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Growth {
+    /// For link 1, metres.
+    pub link1_m: f64,
+    /// For link 2, metres.
+    pub link2_m: f64,
+    /// For the tip point (`tip` mode), metres.
+    pub tip_m: f64,
+}
+
+impl Growth {
+    /// The bounds for an arm at resolution `step_rad` (radians).
+    ///
+    /// ```
+    /// use twolink_cspace::Growth;
+    /// let g = Growth::certified(&twolink_kin::Arm::sim(), 1f64.to_radians());
+    /// // sim arm: r1 = hypot(0.5, 0.05), r2 = hypot(0.4, 0.05)
+    /// let d = 1f64.to_radians();
+    /// assert!((g.link1_m - 0.5f64.hypot(0.05) * d / 2.0).abs() < 1e-8);
+    /// assert!((g.tip_m - (0.5 * d / 2.0 + 0.4 * d)).abs() < 1e-8);
+    /// ```
+    pub fn certified(arm: &Arm, step_rad: f64) -> Growth {
+        let [l1, l2] = *arm.links();
+        let half = 0.5 * step_rad;
+        Growth {
+            link1_m: l1.body().reach_m() * half + ROUNDING_SLACK_M,
+            link2_m: arm.a1() * half + l2.body().reach_m() * step_rad + ROUNDING_SLACK_M,
+            tip_m: arm.a1() * half + arm.a2() * step_rad + ROUNDING_SLACK_M,
+        }
+    }
+}
+
+/// The C-space grid of an arm among its obstacles, with the exact checker for explanations.
+#[derive(Clone, Debug)]
+pub struct CSpace {
+    grid: Grid,
+    params: CSpaceParams,
+    growth: Growth,
+    fingerprint: u64,
+    checker: Checker,
+}
+
+impl CSpace {
+    /// Builds the grid over the arm's joint limits: `n_k = ⌈(hi_k − lo_k)/Δ⌉ + 1` cells per joint
+    /// (351 × 351 for ±175° at 1°), cell `(i, j)` centred at `(lo1 + iΔ, lo2 + jΔ)`.
+    ///
+    /// # Errors
+    /// [`Error::Param`] for bad parameters (see [`CSpaceParams::validate`]) or a grid of more than
+    /// [`MAX_CELLS`] cells.
+    ///
+    /// # Examples
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// let specs = [ObstacleSpec::Circle { name: None, center_m: [0.6, 0.0], radius_m: 0.05 }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// assert_eq!(cs.shape(), [351, 351]);
+    /// assert!(!cs.is_free(JointPos::new(0.0, 0.0)));        // the arm lies across the disk
+    /// assert!(cs.is_free(JointPos::new(1.5, 0.0)));         // pointing up, clear
+    /// assert!(!cs.segment_free(JointPos::new(1.5, 0.0), JointPos::new(-1.5, 0.0)));
+    /// assert!(cs.segment_free(JointPos::new(1.5, 0.0), JointPos::new(2.5, -1.0)));
+    /// ```
+    pub fn build(arm: &Arm, obstacles: &Obstacles, params: &CSpaceParams) -> Result<CSpace> {
+        params.validate()?;
+        let limits = *arm.limits();
+        let step = params.resolution_rad;
+        let n1 = Grid::cells_for(limits.hi.q1 - limits.lo.q1, step);
+        let n2 = Grid::cells_for(limits.hi.q2 - limits.lo.q2, step);
+        if n1 * n2 > MAX_CELLS as f64 {
+            return Err(Error::Param {
+                field: "resolution_deg",
+                value: Some(step.to_degrees()),
+                problem: format!("would need {n1} × {n2} cells, more than {MAX_CELLS}"),
+            });
+        }
+        let mut grid = Grid::all_free(limits, step, [n1 as usize, n2 as usize]);
+        let growth = if params.certified { Growth::certified(arm, step) } else { Growth::default() };
+        block_joint_boxes(&mut grid, obstacles, params.certified);
+        let m = params.margin_m;
+        match params.collision {
+            CollisionMode::FullLink => {
+                let [l1, l2] = *arm.links();
+                sweep_build(
+                    &mut grid,
+                    arm,
+                    obstacles,
+                    Some((&Body::link(l1.body()), m + growth.link1_m)),
+                    &Body::link(l2.body()),
+                    m + growth.link2_m,
+                );
+            }
+            CollisionMode::Tip => {
+                sweep_build(&mut grid, arm, obstacles, None, &Body::point(arm.a2()), m + growth.tip_m);
+            }
+            CollisionMode::TipIk => tip_ik_build(&mut grid, arm, obstacles, m, params.workspace_cell_m)?,
+        }
+        let fingerprint = fingerprint(arm, obstacles, params);
+        Ok(CSpace { grid, params: *params, growth, fingerprint, checker: Checker::new(arm, obstacles) })
+    }
+
+    /// True when `q` is inside the joint limits and its cell is free. With a certified build this
+    /// guarantees that `q` itself is collision-free.
+    #[inline]
+    pub fn is_free(&self, q: JointPos) -> bool {
+        self.grid.cell_of(q).is_some_and(|[i, j]| self.grid.is_free_cell(i, j))
+    }
+
+    /// True when cell `(i, j)` exists and is free.
+    #[inline]
+    pub fn is_free_cell(&self, i: usize, j: usize) -> bool {
+        i < self.grid.shape[0] && j < self.grid.shape[1] && self.grid.is_free_cell(i, j)
+    }
+
+    /// True when both ends are inside the joint limits and every cell the straight segment
+    /// `a`–`b` touches (closed supercover, corners included) is free.
+    #[inline]
+    pub fn segment_free(&self, a: JointPos, b: JointPos) -> bool {
+        self.grid.segment_free(a, b)
+    }
+
+    /// The cell containing `q` (nearest centre), or `None` beyond the joint limits or for NaN.
+    pub fn cell_of(&self, q: JointPos) -> Option<[usize; 2]> {
+        self.grid.cell_of(q)
+    }
+
+    /// The centre of cell `(i, j)`: `(lo1 + iΔ, lo2 + jΔ)`.
+    pub fn center(&self, i: usize, j: usize) -> JointPos {
+        self.grid.center(i, j)
+    }
+
+    /// `[n1, n2]`: rows ↔ q1, columns ↔ q2.
+    pub fn shape(&self) -> [usize; 2] {
+        self.grid.shape
+    }
+
+    /// The grid step Δ, radians.
+    pub fn resolution_rad(&self) -> f64 {
+        self.grid.step
+    }
+
+    /// The joint limits the grid spans.
+    pub fn limits(&self) -> &JointLimits {
+        &self.grid.limits
+    }
+
+    /// The parameters of the build.
+    pub fn params(&self) -> &CSpaceParams {
+        &self.params
+    }
+
+    /// The growth a certified build applied (zeros when not certified).
+    pub fn growth(&self) -> Growth {
+        self.growth
+    }
+
+    /// Number of free cells.
+    pub fn free_count(&self) -> usize {
+        self.grid.free_count()
+    }
+
+    /// Free cells over all cells.
+    pub fn free_fraction(&self) -> f64 {
+        let [n1, n2] = self.grid.shape;
+        self.grid.free_count() as f64 / (n1 * n2) as f64
+    }
+
+    /// The grid as row-major bytes, 1 free, 0 obstacle, `shape()[0]` rows (q1) of `shape()[1]`
+    /// (q2): the content of `cspace.npy`.
+    pub fn to_u8(&self) -> Vec<u8> {
+        self.grid.to_u8()
+    }
+
+    /// A stable 64-bit fingerprint (FNV-1a) of what the grid depends on: the arm's collision
+    /// geometry and joint limits, collision mode, certified, resolution, margin, workspace cell
+    /// size and every validated obstacle's inputs (names excluded; an image by its occupancy
+    /// bits and placement, not its path). The same on every run and platform.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
+    /// The exact checker on the same arm and obstacles.
+    pub fn checker(&self) -> &Checker {
+        &self.checker
+    }
+
+    /// Which link hits which obstacle at `q`, with the build's margin (exact geometry, not the
+    /// grid); empty when `q` is collision-free.
+    pub fn explain(&self, q: JointPos) -> Vec<Contact> {
+        self.checker.contacts(q, self.params.margin_m)
+    }
+}
+
+fn block_joint_boxes(grid: &mut Grid, obstacles: &Obstacles, certified: bool) {
+    let (lo, step, [n1, n2]) = (grid.lo, grid.step, grid.shape);
+    // certified: every cell whose closed square meets the box; otherwise cells whose centre is in it
+    let widen = if certified { 0.5 } else { 0.0 };
+    let range = |min: f64, max: f64, lo: f64, n: usize| {
+        let a = ((min - lo) / step - widen - 1e-9).ceil().max(0.0);
+        let b = ((max - lo) / step + widen + 1e-9).floor().min(n as f64 - 1.0);
+        (a <= b).then(|| (a as usize, b as usize))
+    };
+    for o in obstacles.iter() {
+        if let Geometry::JointBox { min, max } = o.geometry()
+            && let (Some((i0, i1)), Some((j0, j1))) =
+                (range(min.q1, max.q1, lo.q1, n1), range(min.q2, max.q2, lo.q2, n2))
+        {
+            for i in i0..=i1 {
+                grid.block_run(i, j0, j1);
+            }
+        }
+    }
+}
+
+/// The workspace pieces, grouped per obstacle with the obstacle's bounding circle.
+fn pieces(obstacles: &Obstacles) -> Vec<((Point2, f64), Vec<Piece>)> {
+    obstacles
+        .iter()
+        .filter_map(|o| {
+            let bounds = o.bounding_circle()?;
+            let pieces = match o.geometry() {
+                Geometry::Circle { center, radius_m } => vec![Piece::Disk { c: *center, r: *radius_m }],
+                Geometry::Region { pieces } => pieces.iter().map(Piece::convex).collect(),
+                Geometry::JointBox { .. } => return None,
+            };
+            Some((bounds, pieces))
+        })
+        .collect()
+}
+
+/// Calls `f(j0, j1)` for each run of cell centres `lo + jΔ` (`j < n`) that lie in the arc of
+/// angles `arc − offset` (taken modulo 2π).
+fn for_each_run(arc: Arc, offset: f64, lo: f64, step: f64, n: usize, mut f: impl FnMut(usize, usize)) {
+    let (s, e) = (arc.0 - offset, arc.1 - offset);
+    let (c_min, c_max) = (lo, lo + (n - 1) as f64 * step);
+    let (k0, k1) = (((c_min - e) / TAU).ceil() as i64, ((c_max - s) / TAU).floor() as i64);
+    for k in k0..=k1 {
+        let shift = k as f64 * TAU;
+        let j0 = ((s + shift - lo) / step - 1e-9).ceil().max(0.0);
+        let j1 = ((e + shift - lo) / step + 1e-9).floor().min(n as f64 - 1.0);
+        if j0 <= j1 {
+            f(j0 as usize, j1 as usize);
+        }
+    }
+}
+
+/// The sweep builders (`full-link` with `link1 = Some`, `tip` with `None`).
+fn sweep_build(
+    grid: &mut Grid,
+    arm: &Arm,
+    obstacles: &Obstacles,
+    link1: Option<(&Body, f64)>,
+    body2: &Body,
+    m2: f64,
+) {
+    let groups = pieces(obstacles);
+    let mut sweeper = Sweeper::default();
+    let mut arcs: Vec<Arc> = Vec::new();
+    let (lo, step, [n1, n2]) = (grid.lo, grid.step, grid.shape);
+    let mut row_blocked = vec![false; n1];
+    if let Some((body1, m1)) = link1 {
+        for ((bc, br), pieces) in &groups {
+            if bc.coords.norm() - br > body1.reach + m1 {
+                continue;
+            }
+            for p in pieces {
+                sweeper.arcs(Point2::origin(), body1, p, m1, &mut arcs);
+            }
+        }
+        for &a in &arcs {
+            for_each_run(a, 0.0, lo.q1, step, n1, |i0, i1| row_blocked[i0..=i1].fill(true));
+        }
+    }
+    for (i, &blocked) in row_blocked.iter().enumerate() {
+        if blocked {
+            grid.block_row(i);
+            continue;
+        }
+        let q1 = lo.q1 + i as f64 * step;
+        let elbow = arm.elbow(JointPos::new(q1, 0.0));
+        arcs.clear();
+        for ((bc, br), pieces) in &groups {
+            if (bc - elbow).norm() - br > body2.reach + m2 {
+                continue;
+            }
+            for p in pieces {
+                sweeper.arcs(elbow, body2, p, m2, &mut arcs);
+            }
+        }
+        for &a in &arcs {
+            for_each_run(a, q1, lo.q2, step, n2, |j0, j1| grid.block_run(i, j0, j1));
+        }
+    }
+}
+
+/// The thesis' transform: obstacle cells of the workspace grid → IK → C-space cells.
+fn tip_ik_build(grid: &mut Grid, arm: &Arm, obstacles: &Obstacles, margin_m: f64, cell_m: f64) -> Result<()> {
+    let ws = WorkspaceGrid::build(arm, obstacles, margin_m, cell_m)?;
+    for (_, _, p) in ws.obstacle_cells() {
+        let Ok(sols) = arm.ik(p) else { continue };
+        for q in sols.to_vec() {
+            if let Some([i, j]) = grid.cell_of(q) {
+                grid.block_cell(i, j);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn fingerprint(arm: &Arm, obstacles: &Obstacles, p: &CSpaceParams) -> u64 {
+    let mut h = Fnv64::new();
+    h.write_str("twolink-cspace/grid/1");
+    for l in arm.links() {
+        for v in [l.length_m, l.width_m, l.overhang_m] {
+            h.write_f64(v);
+        }
+    }
+    let lim = arm.limits();
+    for v in [lim.lo.q1, lim.hi.q1, lim.lo.q2, lim.hi.q2] {
+        h.write_f64(v);
+    }
+    h.write_str(p.collision.as_str());
+    h.write_u64(u64::from(p.certified));
+    for v in [p.resolution_rad, p.margin_m, p.workspace_cell_m] {
+        h.write_f64(v);
+    }
+    h.write_u64(obstacles.len() as u64);
+    for o in obstacles.iter() {
+        h.write_u64(o.canon());
+    }
+    h.finish()
+}

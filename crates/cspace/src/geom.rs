@@ -1,0 +1,144 @@
+//! Small exact 2-D primitives in our own types: convex polygons (counter-clockwise, with outward
+//! edge normals), point–segment and point–polygon distances, and the separating-axis test of two
+//! convex polygons. Metres, workspace frame unless said otherwise.
+
+use twolink_kin::{Point2, Vector2};
+
+/// A convex polygon, vertices counter-clockwise, no three consecutive collinear.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvexPolygon {
+    vertices: Vec<Point2>,
+    /// Outward unit normal of edge k (from vertex k to vertex k + 1).
+    normals: Vec<Vector2>,
+}
+
+impl ConvexPolygon {
+    /// From counter-clockwise vertices of a strictly convex polygon (checked by the callers).
+    pub(crate) fn new_unchecked(vertices: Vec<Point2>) -> Self {
+        let n = vertices.len();
+        let normals = (0..n)
+            .map(|k| {
+                let e = vertices[(k + 1) % n] - vertices[k];
+                Vector2::new(e.y, -e.x).normalize()
+            })
+            .collect();
+        Self { vertices, normals }
+    }
+
+    /// The vertices, counter-clockwise, metres.
+    pub fn vertices(&self) -> &[Point2] {
+        &self.vertices
+    }
+
+    /// The outward unit normal of each edge (edge k runs from vertex k to vertex k + 1).
+    pub fn normals(&self) -> &[Vector2] {
+        &self.normals
+    }
+
+    /// True when `p` is inside or on the boundary.
+    pub fn contains(&self, p: Point2) -> bool {
+        self.vertices.iter().zip(&self.normals).all(|(v, n)| (p - v).dot(n) <= 0.0)
+    }
+
+    /// Distance from `p` to the polygon (0 inside), metres.
+    pub fn distance_to_point(&self, p: Point2) -> f64 {
+        if self.contains(p) {
+            return 0.0;
+        }
+        let n = self.vertices.len();
+        (0..n)
+            .map(|k| segment_distance_sq(p, self.vertices[k], self.vertices[(k + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    }
+
+    /// Centre and radius of a circle containing the polygon (centroid of the vertices and the
+    /// largest vertex distance).
+    pub fn bounding_circle(&self) -> (Point2, f64) {
+        let n = self.vertices.len() as f64;
+        let c = Point2::from(self.vertices.iter().fold(Vector2::zeros(), |a, v| a + v.coords) / n);
+        let r = self.vertices.iter().map(|v| (v - c).norm()).fold(0.0, f64::max);
+        (c, r)
+    }
+
+    /// Signed area (positive: counter-clockwise), m².
+    pub fn area(&self) -> f64 {
+        signed_area(&self.vertices)
+    }
+}
+
+/// The signed area of a closed polygon (shoelace), positive when counter-clockwise.
+pub(crate) fn signed_area(v: &[Point2]) -> f64 {
+    let n = v.len();
+    0.5 * (0..n).map(|k| cross(v[k].coords, v[(k + 1) % n].coords)).sum::<f64>()
+}
+
+/// The z component of `a × b`.
+#[inline]
+pub(crate) fn cross(a: Vector2, b: Vector2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Squared distance from `p` to the segment `a`–`b`.
+#[inline]
+pub(crate) fn segment_distance_sq(p: Point2, a: Point2, b: Point2) -> f64 {
+    let ab = b - a;
+    let ap = p - a;
+    let len_sq = ab.norm_squared();
+    let t = if len_sq > 0.0 { (ap.dot(&ab) / len_sq).clamp(0.0, 1.0) } else { 0.0 };
+    (ap - ab * t).norm_squared()
+}
+
+/// True when the closed convex polygons `a` and `b` (counter-clockwise vertex lists) share a
+/// point: no edge normal of either separates them.
+pub(crate) fn convex_intersect(
+    a: &[Point2],
+    a_normals: &[Vector2],
+    b: &[Point2],
+    b_normals: &[Vector2],
+) -> bool {
+    fn separated(p: &[Point2], normals: &[Vector2], q: &[Point2]) -> bool {
+        p.iter().zip(normals).any(|(v, n)| q.iter().all(|w| (w - v).dot(n) > 0.0))
+    }
+    !(separated(a, a_normals, b) || separated(b, b_normals, a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_square() -> ConvexPolygon {
+        ConvexPolygon::new_unchecked(vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(0.0, 1.0),
+        ])
+    }
+
+    #[test]
+    fn square_distances_and_area() {
+        let s = unit_square();
+        assert_eq!(s.area(), 1.0);
+        assert_eq!(s.distance_to_point(Point2::new(0.5, 0.5)), 0.0);
+        assert!((s.distance_to_point(Point2::new(2.0, 0.5)) - 1.0).abs() < 1e-15);
+        assert!((s.distance_to_point(Point2::new(4.0, 5.0)) - 5.0).abs() < 1e-15);
+        assert_eq!(s.normals()[0], Vector2::new(0.0, -1.0));
+    }
+
+    #[test]
+    fn sat_touching_counts_and_gap_does_not() {
+        let s = unit_square();
+        let shifted = |dx: f64| {
+            ConvexPolygon::new_unchecked(s.vertices().iter().map(|v| v + Vector2::new(dx, 0.5)).collect())
+        };
+        for (dx, expect) in [(0.5, true), (1.0, true), (1.000001, false)] {
+            let t = shifted(dx);
+            assert_eq!(
+                convex_intersect(s.vertices(), s.normals(), t.vertices(), t.normals()),
+                expect,
+                "dx {dx}"
+            );
+        }
+    }
+}
