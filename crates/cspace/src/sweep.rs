@@ -293,11 +293,13 @@ pub(crate) fn orbit_arcs(
             let perp = Vector2::new(-u.y, u.x);
             for p in [u * along + perp * h, u * along - perp * h] {
                 let w = p - v;
-                let in_cone = match n {
-                    1 => true,
-                    2 => w.dot(&(v - verts[1 - k])) >= -1e-9 * rho,
-                    _ => w.dot(&normals[(k + n - 1) % n]) >= -1e-9 * rho && w.dot(&normals[k]) >= -1e-9 * rho,
-                };
+                // the arc at vertex k: the points whose nearest feature is the vertex, i.e. in
+                // front of neither adjacent edge (`w·(v − prev) ≥ 0` and `w·(v − next) ≥ 0`);
+                // a loose tolerance only adds harmless extra crossings
+                let tol = -1e-9 * rho * dv.max(1.0);
+                let in_cone = n == 1
+                    || (w.dot(&(v - verts[(k + n - 1) % n])) >= tol
+                        && w.dot(&(v - verts[(k + 1) % n])) >= tol);
                 if in_cone {
                     push_point(p, xs);
                 }
@@ -408,18 +410,30 @@ mod tests {
         (v, n)
     }
 
+    fn sharp_triangle() -> (Vec<Vector2>, Vec<Vector2>) {
+        let v = vec![Vector2::new(-0.3, 0.2), Vector2::new(0.4, 0.25), Vector2::new(-0.25, 0.3)];
+        assert!(left(v[0], v[1], v[2]));
+        let n = (0..3).map(|k| edge_normal(v[k], v[(k + 1) % 3])).collect();
+        (v, n)
+    }
+
     #[test]
     fn orbit_arcs_match_dense_point_tests() {
-        let (v, n) = square();
+        for (v, n) in [square(), sharp_triangle()] {
+            check_orbits(&v, &n);
+        }
+    }
+
+    fn check_orbits(v: &[Vector2], n: &[Vector2]) {
         let mut xs = Vec::new();
         for &d in &[0.05, 0.2, 0.25, 0.45, 0.6, 0.62, 0.65, 0.7] {
             for &rho in &[0.0, 0.03, 0.1] {
                 let mut arcs = Vec::new();
-                orbit_arcs(d, &v, &n, rho, &mut xs, &mut arcs);
+                orbit_arcs(d, v, n, rho, &mut xs, &mut arcs);
                 for k in 0..3600 {
                     let phi = -PI + (k as f64 + 0.37) * TAU / 3600.0;
                     let p = Vector2::new(d * phi.cos(), d * phi.sin());
-                    let truth = distance_to_shape(p, &v, &n) <= rho;
+                    let truth = distance_to_shape(p, v, n) <= rho;
                     assert_eq!(in_arcs(&arcs, phi), truth, "d {d} rho {rho} phi {phi}");
                 }
             }

@@ -1,0 +1,6 @@
+image: block.pgm
+resolution: 0.0625
+origin: [0.25, -0.25, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
