@@ -239,9 +239,9 @@ impl Checker {
         let joints = [Point2::origin(), self.arm.elbow(q)];
         let mut out = Vec::new();
         for e in &self.entries {
-            for link in 0..2 {
+            for (link, joint) in joints.iter().enumerate() {
                 // bounding-circle lower bound on the distance
-                if (e.bounds.0 - joints[link]).norm() - e.bounds.1 - self.reach[link] > margin_m {
+                if (e.bounds.0 - joint).norm() - e.bounds.1 - self.reach[link] > margin_m {
                     continue;
                 }
                 let pose = self.link_pose(poses.get(link), link);

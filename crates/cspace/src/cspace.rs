@@ -136,6 +136,7 @@ impl CSpace {
             }
             CollisionMode::TipIk => tip_ik_build(&mut grid, arm, obstacles, m, params.workspace_cell_m)?,
         }
+        grid.finish();
         let fingerprint = fingerprint(arm, obstacles, params);
         Ok(CSpace { grid, params: *params, growth, fingerprint, checker: Checker::new(arm, obstacles) })
     }
@@ -239,7 +240,7 @@ fn block_joint_boxes(grid: &mut Grid, obstacles: &Obstacles, certified: bool) {
     let range = |min: f64, max: f64, lo: f64, n: usize| {
         let a = ((min - lo) / step - widen - 1e-9).ceil().max(0.0);
         let b = ((max - lo) / step + widen + 1e-9).floor().min(n as f64 - 1.0);
-        (a <= b).then(|| (a as usize, b as usize))
+        (a <= b).then_some((a as usize, b as usize))
     };
     for o in obstacles.iter() {
         if let Geometry::JointBox { min, max } = o.geometry()

@@ -4,8 +4,9 @@
 //!
 //! The straight-segment check is a closed supercover: it visits every cell whose closed square
 //! the closed segment touches (corner touches included) and answers free only if all of them are
-//! free. It walks the rows the segment crosses and tests the run of cells of each row with word
-//! masks, so a typical 15–30-cell roadmap edge costs a handful of word reads.
+//! free. It walks the slabs of the axis along which the segment is shorter (rows, or columns of a
+//! transposed copy of the bits) and tests the run of cells of each slab with word masks, so a
+//! typical 15–30-cell roadmap edge costs a few word reads.
 
 use twolink_kin::{JointLimits, JointPos};
 
@@ -18,10 +19,15 @@ const CELL_EPS: f64 = 1e-9;
 pub(crate) struct Grid {
     pub lo: JointPos,
     pub step: f64,
+    /// `1/step`.
+    inv_step: f64,
     pub shape: [usize; 2],
     pub limits: JointLimits,
     words_per_row: usize,
     bits: Vec<u64>,
+    /// The transposed bits (column `j` holds cells `(·, j)`), made by [`Grid::finish`].
+    words_per_col: usize,
+    cols: Vec<u64>,
 }
 
 impl Grid {
@@ -41,7 +47,36 @@ impl Grid {
                 row[words_per_row - 1] = (1u64 << tail) - 1;
             }
         }
-        Grid { lo: limits.lo, step, shape, limits, words_per_row, bits }
+        Grid {
+            lo: limits.lo,
+            step,
+            inv_step: 1.0 / step,
+            shape,
+            limits,
+            words_per_row,
+            bits,
+            words_per_col: 0,
+            cols: Vec::new(),
+        }
+    }
+
+    /// Builds the transposed copy the segment check walks columns in; call after the last
+    /// change to the bits (the segment check falls back to rows until then).
+    pub fn finish(&mut self) {
+        let [n1, n2] = self.shape;
+        self.words_per_col = n1.div_ceil(64);
+        self.cols = vec![0; n2 * self.words_per_col];
+        for i in 0..n1 {
+            let row = &self.bits[i * self.words_per_row..(i + 1) * self.words_per_row];
+            for (w, &word) in row.iter().enumerate() {
+                let mut rest = word;
+                while rest != 0 {
+                    let j = w * 64 + rest.trailing_zeros() as usize;
+                    self.cols[j * self.words_per_col + i / 64] |= 1u64 << (i % 64);
+                    rest &= rest - 1;
+                }
+            }
+        }
     }
 
     #[inline]
@@ -67,7 +102,7 @@ impl Grid {
     }
 
     /// True when cells `j0..=j1` of row `i` are all free.
-    #[inline]
+    #[cfg(test)]
     pub fn run_free(&self, i: usize, j0: usize, j1: usize) -> bool {
         let base = i * self.words_per_row;
         (j0 / 64..=j1 / 64).all(|w| {
@@ -93,7 +128,7 @@ impl Grid {
     /// Continuous cell coordinates of `q`: centre of cell `(i, j)` at `(i, j)`.
     #[inline]
     fn coords(&self, q: JointPos) -> (f64, f64) {
-        ((q.q1 - self.lo.q1) / self.step, (q.q2 - self.lo.q2) / self.step)
+        ((q.q1 - self.lo.q1) * self.inv_step, (q.q2 - self.lo.q2) * self.inv_step)
     }
 
     /// The cell containing `q` (nearest centre), if `q` is finite and inside the joint limits.
@@ -114,36 +149,67 @@ impl Grid {
 
     /// Closed supercover check of the straight segment `a`–`b` (both inside the limits).
     pub fn segment_free(&self, a: JointPos, b: JointPos) -> bool {
-        if !self.limits.contains(a) || !self.limits.contains(b) {
-            return false;
+        let (lo, hi) = (self.limits.lo, self.limits.hi);
+        let inside = |q: JointPos| q.q1 >= lo.q1 && q.q1 <= hi.q1 && q.q2 >= lo.q2 && q.q2 <= hi.q2;
+        if !inside(a) || !inside(b) {
+            return false; // also NaN
         }
         let (ua, va) = self.coords(a);
         let (ub, vb) = self.coords(b);
-        let ((u0, v0), (u1, v1)) = if ua <= ub { ((ua, va), (ub, vb)) } else { ((ub, vb), (ua, va)) };
-        let (n1, n2) = (self.shape[0] as f64, self.shape[1] as f64);
-        let clamp_j = |x: f64| x.clamp(0.0, n2 - 1.0) as usize;
-        let i_first = (u0 - 0.5 - CELL_EPS).ceil().clamp(0.0, n1 - 1.0) as usize;
-        let i_last = (u1 + 0.5 + CELL_EPS).floor().clamp(0.0, n1 - 1.0) as usize;
-        let du = u1 - u0;
-        let slope = if du > 0.0 { (v1 - v0) / du } else { 0.0 };
-        for i in i_first..=i_last {
-            let (vl, vh) = if du > 0.0 {
-                // the part of the segment inside row i's slab [i − ½, i + ½] (slightly widened)
-                let s0 = (i as f64 - 0.5 - CELL_EPS).max(u0);
-                let s1 = (i as f64 + 0.5 + CELL_EPS).min(u1);
-                let (p, q) = (v0 + (s0 - u0) * slope, v0 + (s1 - u0) * slope);
-                if p <= q { (p, q) } else { (q, p) }
-            } else {
-                (v0.min(v1), v0.max(v1))
-            };
-            let j0 = clamp_j((vl - 0.5 - CELL_EPS).ceil());
-            let j1 = clamp_j((vh + 0.5 + CELL_EPS).floor());
-            if !self.run_free(i, j0, j1) {
-                return false;
-            }
+        let [n1, n2] = self.shape;
+        if (ub - ua).abs() <= (vb - va).abs() || self.cols.is_empty() {
+            walk(&self.bits, self.words_per_row, [n1, n2], (ua, va), (ub, vb))
+        } else {
+            walk(&self.cols, self.words_per_col, [n2, n1], (va, ua), (vb, ub))
         }
-        true
     }
+}
+
+/// The supercover walk over `lines` (index along the first coordinate) of `bits` (index along
+/// the second): for each line slab `[l − ½, l + ½]` the segment crosses, the run of cells its part
+/// in the slab touches must be all set. `shape` = `[lines, bits per line]`.
+#[inline(always)]
+fn walk(bits: &[u64], words_per_line: usize, shape: [usize; 2], a: (f64, f64), b: (f64, f64)) -> bool {
+    let ((u0, v0), (u1, v1)) = if a.0 <= b.0 { (a, b) } else { (b, a) };
+    let (v_min, v_max) = if v0 <= v1 { (v0, v1) } else { (v1, v0) };
+    // Coordinates are ≥ 0 inside the limits, so `x as usize` is ⌊x⌋ for every argument below.
+    // The first index touched is ⌈x − ½ − ε⌉; ⌊x + ½ − 2ε⌋ equals it or is one lower (when x −
+    // ½ is within ε above an integer): a cell more, never one less.
+    let first = |x: f64| (x + 0.5 - 2.0 * CELL_EPS) as usize;
+    let last = |x: f64, n: usize| ((x + 0.5 + CELL_EPS) as usize).min(n - 1);
+    let (l_first, l_last) = (first(u0), last(u1, shape[0]));
+    let du = u1 - u0;
+    // v at the lower edge of slab l is p(l) = v0 + (l − ½ − ε − u0)·slope; clamping to the
+    // segment's v range is the same as clamping the slab to [u0, u1] (v is monotone).
+    let slope = if du > 0.0 { (v1 - v0) / du } else { 0.0 };
+    let width = (1.0 + 2.0 * CELL_EPS) * slope;
+    let p0 = v0 - (0.5 + CELL_EPS + u0) * slope;
+    for l in l_first..=l_last {
+        let (p, q) = if du > 0.0 {
+            let p = p0 + l as f64 * slope;
+            (p, p + width)
+        } else {
+            (v_min, v_max)
+        };
+        let (lo, hi) = if p <= q { (p, q) } else { (q, p) };
+        let j0 = first(lo.max(v_min));
+        let j1 = last(hi.min(v_max), shape[1]);
+        let base = l * words_per_line;
+        let (w0, w1) = (j0 / 64, j1 / 64);
+        let free = if w0 == w1 {
+            let m = (u64::MAX >> (63 - j1 % 64)) & (u64::MAX << (j0 % 64));
+            bits[base + w0] & m == m
+        } else {
+            (w0..=w1).all(|w| {
+                let m = run_mask(w, j0, j1);
+                bits[base + w] & m == m
+            })
+        };
+        if !free {
+            return false;
+        }
+    }
+    true
 }
 
 /// The bits of word `w` that lie in the run `j0..=j1`.
@@ -215,9 +281,13 @@ mod tests {
             let mut g = g0.clone();
             g.block_cell(i, j);
             assert!(!g.segment_free(a, b));
+            g.finish();
+            assert!(!g.segment_free(a, b));
             // and a blocked cell far off the segment does not matter
             let mut g = g0.clone();
             g.block_cell(10, 10);
+            assert!(g.segment_free(a, b));
+            g.finish();
             assert!(g.segment_free(a, b));
         }
     }
@@ -233,6 +303,8 @@ mod tests {
             let mut g = g0.clone();
             g.block_cell(i, j);
             assert!(!g.segment_free(a, b), "cell ({i}, {j}) touched at its corner");
+            g.finish();
+            assert!(!g.segment_free(a, b), "cell ({i}, {j}) touched at its corner (columns)");
         }
     }
 }

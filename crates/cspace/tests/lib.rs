@@ -234,7 +234,7 @@ fn random_arm(rng: &mut ChaCha8Rng) -> Arm {
     p.links[1].width_m = rng.random_range(0.03..0.12);
     p.links[0].overhang_m = rng.random_range(0.0..0.1);
     p.links[1].overhang_m = rng.random_range(0.0..0.1);
-    Arm::new(p).unwrap()
+    Arm::new(p).expect("valid random arm")
 }
 
 #[test]
@@ -414,15 +414,16 @@ fn thesis_style_specs() -> Vec<ObstacleSpec> {
         kind = "taught-circle"
         joints_rad = [[0.10, 1.20], [0.25, 1.00], [0.18, 0.80]]
     "#;
-    let t: toml::Table = toml::from_str(text).unwrap();
-    t["obstacles"].clone().try_into().unwrap()
+    let t: toml::Table = toml::from_str(text).expect("valid TOML");
+    t["obstacles"].clone().try_into().expect("valid obstacles")
 }
 
 /// Counts of the comparison: `(differing, holes, extras, cells)`; holes are cells `tip` blocks
 /// and `tip-ik` leaves free, extras the other way round.
 fn tip_vs_tip_ik(arm: &Arm, obstacles: &Obstacles) -> (usize, usize, usize, usize, CSpace, CSpace) {
-    let tip = CSpace::build(arm, obstacles, &params(CollisionMode::Tip, false, 1.0, 0.0)).unwrap();
-    let ik = CSpace::build(arm, obstacles, &params(CollisionMode::TipIk, false, 1.0, 0.0)).unwrap();
+    let tip = CSpace::build(arm, obstacles, &params(CollisionMode::Tip, false, 1.0, 0.0)).expect("tip build");
+    let ik =
+        CSpace::build(arm, obstacles, &params(CollisionMode::TipIk, false, 1.0, 0.0)).expect("tip-ik build");
     let [n1, n2] = tip.shape();
     let (mut holes, mut extras) = (0, 0);
     for i in 0..n1 {
@@ -562,8 +563,8 @@ fn workspace_grid_is_the_thesis_361_square() {
 }
 
 fn image_spec(toml_text: &str) -> ObstacleSpec {
-    let t: toml::Table = toml::from_str(toml_text).unwrap();
-    let v: Vec<ObstacleSpec> = t["obstacles"].clone().try_into().unwrap();
+    let t: toml::Table = toml::from_str(toml_text).expect("valid TOML");
+    let v: Vec<ObstacleSpec> = t["obstacles"].clone().try_into().expect("valid obstacles");
     v[0].clone()
 }
 
@@ -700,7 +701,7 @@ fn scene_tables_parse_with_defaults_and_reject_unknown_fields() {
 }
 
 fn err_of(specs: Vec<ObstacleSpec>) -> String {
-    Obstacles::from_specs(&Arm::sim(), &specs, &data_dir()).unwrap_err().to_string()
+    Obstacles::from_specs(&Arm::sim(), &specs, &data_dir()).expect_err("bad obstacle").to_string()
 }
 
 #[test]
