@@ -62,6 +62,39 @@ pub enum Outline {
     },
 }
 
+impl Outline {
+    /// The outline as closed workspace polygons for plotting: a circle as a regular polygon of
+    /// `circle_segments` vertices (at least 3), a polygon as itself, an image as its
+    /// rectangles. Empty for a joint box (draw [`Outline::JointBox`] on the C-space picture).
+    ///
+    /// ```
+    /// use twolink_cspace::Outline;
+    /// use twolink_kin::Point2;
+    /// let o = Outline::Circle { center: Point2::new(1.0, 0.0), radius_m: 0.5 };
+    /// let p = &o.to_polygons(8)[0];
+    /// assert_eq!(p.len(), 8);
+    /// assert!(p.iter().all(|v| ((v - Point2::new(1.0, 0.0)).norm() - 0.5).abs() < 1e-12));
+    /// ```
+    pub fn to_polygons(&self, circle_segments: usize) -> Vec<Vec<Point2>> {
+        match self {
+            Outline::Circle { center, radius_m } => {
+                let n = circle_segments.max(3);
+                vec![
+                    (0..n)
+                        .map(|k| {
+                            let a = std::f64::consts::TAU * k as f64 / n as f64;
+                            center + Vector2::new(a.cos(), a.sin()) * *radius_m
+                        })
+                        .collect(),
+                ]
+            }
+            Outline::Polygon(v) => vec![v.clone()],
+            Outline::Polygons(v) => v.clone(),
+            Outline::JointBox { .. } => Vec::new(),
+        }
+    }
+}
+
 /// One validated obstacle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
@@ -204,7 +237,8 @@ impl Obstacle {
         !matches!(self.geometry, Geometry::JointBox { .. })
     }
 
-    /// A circle (centre, radius) containing a workspace obstacle; `None` for a joint box.
+    /// A circle (centre, radius) containing a workspace obstacle; `None` for a joint box (and an
+    /// image without occupied pixels).
     pub fn bounding_circle(&self) -> Option<(Point2, f64)> {
         self.bounds
     }
@@ -248,6 +282,7 @@ impl Obstacle {
 fn bounding_circle(g: &Geometry) -> Option<(Point2, f64)> {
     match g {
         Geometry::Circle { center, radius_m } => Some((*center, *radius_m)),
+        Geometry::Region { pieces } if pieces.is_empty() => None, // an image with no occupied pixel
         Geometry::Region { pieces } => {
             let (lo, hi) =
                 pieces.iter().flat_map(|p| p.vertices()).fold(
@@ -324,6 +359,11 @@ impl Obstacles {
     /// Obstacle `i`, if any.
     pub fn get(&self, i: usize) -> Option<&Obstacle> {
         self.items.get(i)
+    }
+
+    /// Every obstacle's outline, in scene order (for drawing).
+    pub fn outlines(&self) -> Vec<&Outline> {
+        self.items.iter().map(Obstacle::outline).collect()
     }
 
     /// The smallest distance from a workspace point to any workspace obstacle, metres

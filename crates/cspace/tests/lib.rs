@@ -459,6 +459,7 @@ fn tip_and_tip_ik_differ_only_along_borders_and_in_ik_holes() {
     let border = 0.005 / 2f64.sqrt() + (arm.a1() + arm.a2()) * d / 2.0 + arm.a2() * d / 2.0;
     let [n1, n2] = tip.shape();
     let mut interior_holes = 0;
+    let mut hole_q2_deg = Vec::new();
     for i in 0..n1 {
         for j in 0..n2 {
             let dist = obstacles.distance_to_point(arm.tip(tip.center(i, j)));
@@ -470,14 +471,20 @@ fn tip_and_tip_ik_differ_only_along_borders_and_in_ik_holes() {
                 && (1..n1 - 1).contains(&i)
                 && (1..n2 - 1).contains(&j)
             {
+                hole_q2_deg.push(tip.center(i, j).q2.to_degrees().round());
                 let all_blocked = (i - 1..=i + 1).all(|a| (j - 1..=j + 1).all(|b| !tip.is_free_cell(a, b)));
                 interior_holes += usize::from(all_blocked);
             }
         }
     }
-    eprintln!("of the holes, {interior_holes} lie inside the tip obstacle region (all 8 neighbours blocked)");
+    eprintln!(
+        "of the holes, {interior_holes} lie inside the tip obstacle region (all 8 neighbours blocked); \
+         their q2 in degrees: {hole_q2_deg:?}"
+    );
     assert!(fraction < 0.02, "{fraction}");
-    assert!(holes > 0, "the IK transform of a 0.5 cm grid leaves holes where the arm is stretched");
+    // C-space cells into which no 0.5 cm workspace sample maps: their workspace footprint (a
+    // sheared parallelogram of area a1·a2·|sin q2|·Δ²) can fall between the lattice points
+    assert!(holes > 0, "the IK transform of a 0.5 cm grid leaves holes");
 }
 
 // ---------------------------------------------------------------------------------------------
