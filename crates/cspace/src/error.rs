@@ -26,7 +26,7 @@ impl fmt::Display for ObstacleRef {
 }
 
 /// Everything that can go wrong in `twolink-cspace`.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// An obstacle has a bad field: `obstacles[2] (rect "shelf"): size_m[0] = -0.1 must be positive`.
