@@ -10,10 +10,11 @@ use std::fmt;
 
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
-use parry2d_f64::shape::{Ball, ConvexPolygon as ParryPolygon, Cuboid, Shape};
+use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon as ParryPolygon, Cuboid, Shape};
 use twolink_kin::{Arm, Isometry2, JointPos, Point2};
 
 use crate::obstacle::{Geometry, Obstacles};
+use crate::spec::BodyShape;
 
 /// The part of the arm in a contact.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -82,6 +83,13 @@ impl fmt::Display for Contact {
     }
 }
 
+/// A link body in parry: a cuboid centred `offset_x` along the link, or a capsule.
+#[derive(Clone, Debug)]
+enum LinkShape {
+    Cuboid(Cuboid, f64),
+    Capsule(Capsule),
+}
+
 #[derive(Clone, Debug)]
 enum ParryShape {
     Ball(Pose, Ball),
@@ -111,7 +119,7 @@ struct JointBox {
 #[derive(Clone, Debug)]
 pub struct Checker {
     arm: Arm,
-    links: [(Cuboid, f64); 2],
+    links: [LinkShape; 2],
     reach: [f64; 2],
     entries: Vec<Entry>,
     boxes: Vec<JointBox>,
@@ -140,11 +148,32 @@ impl Checker {
     /// assert!((c - (0.25 - 0.05 - 0.03)).abs() < 1e-9);
     /// ```
     pub fn new(arm: &Arm, obstacles: &Obstacles) -> Checker {
+        Checker::with_link_body(arm, obstacles, BodyShape::Brick)
+    }
+
+    /// As [`Checker::new`] with the link bodies of the given shape (bricks or capsules).
+    pub fn with_link_body(arm: &Arm, obstacles: &Obstacles, shape: BodyShape) -> Checker {
         let links = arm.links().map(|l| {
             let b = l.body();
-            (Cuboid::new(Vector::new(b.half_length_m(), b.half_width_m)), b.center_x_m())
+            match shape {
+                BodyShape::Brick => LinkShape::Cuboid(
+                    Cuboid::new(Vector::new(b.half_length_m(), b.half_width_m)),
+                    b.center_x_m(),
+                ),
+                BodyShape::Capsule => LinkShape::Capsule(Capsule::new(
+                    Vector::new(b.x_min_m, 0.0),
+                    Vector::new(b.x_max_m, 0.0),
+                    b.half_width_m,
+                )),
+            }
         });
-        let reach = arm.links().map(|l| l.body().reach_m());
+        let reach = arm.links().map(|l| {
+            let b = l.body();
+            match shape {
+                BodyShape::Brick => b.reach_m(),
+                BodyShape::Capsule => b.x_min_m.abs().max(b.x_max_m.abs()) + b.half_width_m,
+            }
+        });
         let mut entries = Vec::new();
         let mut boxes = Vec::new();
         for (index, o) in obstacles.iter().enumerate() {
@@ -194,13 +223,20 @@ impl Checker {
     }
 
     fn link_pose(&self, world_from_link: Isometry2, link: usize) -> Pose {
-        let offset = world_from_link * Point2::new(self.links[link].1, 0.0);
+        let offset_x = match &self.links[link] {
+            LinkShape::Cuboid(_, x) => *x,
+            LinkShape::Capsule(_) => 0.0,
+        };
+        let offset = world_from_link * Point2::new(offset_x, 0.0);
         Pose::new(vec2(offset), world_from_link.rotation.angle())
     }
 
     /// Distance between link `link` (posed at `pose`) and an obstacle entry, metres.
     fn distance(&self, link: usize, pose: &Pose, e: &Entry) -> f64 {
-        let cuboid = &self.links[link].0;
+        let body: &dyn Shape = match &self.links[link] {
+            LinkShape::Cuboid(c, _) => c,
+            LinkShape::Capsule(c) => c,
+        };
         e.shapes
             .iter()
             .map(|s| {
@@ -208,9 +244,10 @@ impl Checker {
                     ParryShape::Ball(p, b) => (*p, b),
                     ParryShape::Polygon(poly) => (Pose::identity(), poly),
                 };
-                // every pair used here (cuboid–ball, cuboid–convex polygon) is supported; an
-                // unsupported answer would be a parry regression and counts as touching
-                query::distance(pose, cuboid, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
+                // every pair used here (cuboid or capsule against ball or convex polygon) is
+                // supported; an unsupported answer would be a parry regression and counts as
+                // touching
+                query::distance(pose, body, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
             })
             .fold(f64::INFINITY, f64::min)
     }

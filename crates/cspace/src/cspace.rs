@@ -1,7 +1,8 @@
 //! The configuration space: [`CSpace::build`] turns an arm and its obstacles into the bit grid
 //! the planner searches, with one of three builders, and answers the queries on it.
 //!
-//! - `full-link`: both link bodies (the bricks of `kin`), exact. Link 1 depends on `q1` alone, so
+//! - `full-link`: both link bodies (the bricks of `kin`, or optionally capsules: the segment
+//!   from `−overhang` to `length` grown by half the width), exact. Link 1 depends on `q1` alone, so
 //!   the rows it blocks come from one angular sweep about the base; for every other row the elbow
 //!   is fixed, and the `q2` cells link 2 blocks come from an exact angular sweep about the elbow
 //!   (`sweep.rs`) of the obstacles within its reach, filled as runs of bits.
@@ -28,7 +29,7 @@ use crate::collision::{Checker, Contact};
 use crate::fingerprint::Fnv64;
 use crate::grid::Grid;
 use crate::obstacle::{Geometry, Obstacles};
-use crate::spec::{CSpaceParams, CollisionMode, MAX_CELLS};
+use crate::spec::{BodyShape, CSpaceParams, CollisionMode, MAX_CELLS};
 use crate::sweep::{Arc, Body, Piece, Sweeper};
 use crate::workspace::WorkspaceGrid;
 use crate::{Error, Result};
@@ -49,22 +50,28 @@ pub struct Growth {
 }
 
 impl Growth {
-    /// The bounds for an arm at resolution `step_rad` (radians).
+    /// The bounds for an arm at resolution `step_rad` (radians), with link bodies of `shape`
+    /// (whose reach `r_k` enters the bound).
     ///
     /// ```
-    /// use twolink_cspace::Growth;
-    /// let g = Growth::certified(&twolink_kin::Arm::sim(), 1f64.to_radians());
-    /// // sim arm: r1 = hypot(0.5, 0.05), r2 = hypot(0.4, 0.05)
+    /// use twolink_cspace::{BodyShape, Growth};
     /// let d = 1f64.to_radians();
+    /// let g = Growth::certified(&twolink_kin::Arm::sim(), d, BodyShape::Brick);
+    /// // sim arm: r1 = hypot(0.5, 0.05), r2 = hypot(0.4, 0.05)
     /// assert!((g.link1_m - 0.5f64.hypot(0.05) * d / 2.0).abs() < 1e-8);
+    /// assert!((g.link2_m - (0.5 * d / 2.0 + 0.4f64.hypot(0.05) * d)).abs() < 1e-8);
     /// assert!((g.tip_m - (0.5 * d / 2.0 + 0.4 * d)).abs() < 1e-8);
+    /// // a capsule reaches 5 cm beyond the axis: r1 = 0.55
+    /// let c = Growth::certified(&twolink_kin::Arm::sim(), d, BodyShape::Capsule);
+    /// assert!((c.link1_m - 0.55 * d / 2.0).abs() < 1e-8);
     /// ```
-    pub fn certified(arm: &Arm, step_rad: f64) -> Growth {
+    pub fn certified(arm: &Arm, step_rad: f64, shape: BodyShape) -> Growth {
         let [l1, l2] = *arm.links();
+        let (r1, r2) = (Body::link(l1.body(), shape).extent(), Body::link(l2.body(), shape).extent());
         let half = 0.5 * step_rad;
         Growth {
-            link1_m: l1.body().reach_m() * half + ROUNDING_SLACK_M,
-            link2_m: arm.a1() * half + l2.body().reach_m() * step_rad + ROUNDING_SLACK_M,
+            link1_m: r1 * half + ROUNDING_SLACK_M,
+            link2_m: arm.a1() * half + r2 * step_rad + ROUNDING_SLACK_M,
             tip_m: arm.a1() * half + arm.a2() * step_rad + ROUNDING_SLACK_M,
         }
     }
@@ -116,7 +123,8 @@ impl CSpace {
             });
         }
         let mut grid = Grid::all_free(limits, step, [n1 as usize, n2 as usize]);
-        let growth = if params.certified { Growth::certified(arm, step) } else { Growth::default() };
+        let growth =
+            if params.certified { Growth::certified(arm, step, params.link_body) } else { Growth::default() };
         block_joint_boxes(&mut grid, obstacles, params.certified);
         let m = params.margin_m;
         match params.collision {
@@ -126,8 +134,8 @@ impl CSpace {
                     &mut grid,
                     arm,
                     obstacles,
-                    Some((&Body::link(l1.body()), m + growth.link1_m)),
-                    &Body::link(l2.body()),
+                    Some((&Body::link(l1.body(), params.link_body), m + growth.link1_m)),
+                    &Body::link(l2.body(), params.link_body),
                     m + growth.link2_m,
                 );
             }
@@ -138,7 +146,8 @@ impl CSpace {
         }
         grid.finish();
         let fingerprint = fingerprint(arm, obstacles, params);
-        Ok(CSpace { grid, params: *params, growth, fingerprint, checker: Checker::new(arm, obstacles) })
+        let checker = Checker::with_link_body(arm, obstacles, params.link_body);
+        Ok(CSpace { grid, params: *params, growth, fingerprint, checker })
     }
 
     /// True when `q` is inside the joint limits and its cell is free. With a certified build this
@@ -214,7 +223,7 @@ impl CSpace {
     }
 
     /// A stable 64-bit fingerprint (FNV-1a) of what the grid depends on: the arm's collision
-    /// geometry and joint limits, collision mode, certified, resolution, margin, workspace cell
+    /// geometry and joint limits, collision mode, link body shape, certified, resolution, margin, workspace cell
     /// size and every validated obstacle's inputs (names excluded; an image by its occupancy
     /// bits and placement, not its path). The same on every run and platform.
     pub fn fingerprint(&self) -> u64 {
@@ -302,7 +311,7 @@ fn sweep_build(
     let mut row_blocked = vec![false; n1];
     if let Some((body1, m1)) = link1 {
         for ((bc, br), pieces) in &groups {
-            if bc.coords.norm() - br > body1.reach + m1 {
+            if bc.coords.norm() - br > body1.extent() + m1 {
                 continue;
             }
             for p in pieces {
@@ -322,7 +331,7 @@ fn sweep_build(
         let elbow = arm.elbow(JointPos::new(q1, 0.0));
         arcs.clear();
         for ((bc, br), pieces) in &groups {
-            if (bc - elbow).norm() - br > body2.reach + m2 {
+            if (bc - elbow).norm() - br > body2.extent() + m2 {
                 continue;
             }
             for p in pieces {
@@ -362,6 +371,7 @@ fn fingerprint(arm: &Arm, obstacles: &Obstacles, p: &CSpaceParams) -> u64 {
         h.write_f64(v);
     }
     h.write_str(p.collision.as_str());
+    h.write_str(p.link_body.as_str());
     h.write_u64(u64::from(p.certified));
     for v in [p.resolution_rad, p.margin_m, p.workspace_cell_m] {
         h.write_f64(v);

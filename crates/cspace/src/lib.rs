@@ -52,7 +52,7 @@ pub use error::{Error, ObstacleRef, Result};
 pub use geom::ConvexPolygon;
 pub use obstacle::{Geometry, Obstacle, Obstacles, Outline};
 pub use spec::{
-    CSpaceParams, CSpaceSpec, CollisionMode, ImageSpec, MAX_CELLS, MapMode, ObstacleSpec, Unknown,
+    BodyShape, CSpaceParams, CSpaceSpec, CollisionMode, ImageSpec, MAX_CELLS, MapMode, ObstacleSpec, Unknown,
 };
 pub use taught::{MIN_FLATNESS, circle_through};
 pub use workspace::{CellState, THESIS_CELL_M, WorkspaceGrid};

@@ -208,6 +208,29 @@ impl CollisionMode {
     }
 }
 
+/// The shape that stands for each link body in `full-link` collision (scene `[cspace] link_body`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BodyShape {
+    /// The brick of the Simscape model: `x ∈ [−overhang, length]`, `|y| ≤ width/2` in the link
+    /// frame.
+    #[default]
+    Brick,
+    /// The segment from `−overhang` to `length` along the link, grown by `width/2`: the brick
+    /// with rounded caps (it contains the brick, so it is the more cautious of the two).
+    Capsule,
+}
+
+impl BodyShape {
+    /// The scene-file spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BodyShape::Brick => "brick",
+            BodyShape::Capsule => "capsule",
+        }
+    }
+}
+
 /// The `[cspace]` table of a scene file. Unknown fields are rejected.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -224,6 +247,9 @@ pub struct CSpaceSpec {
     /// Certified cells: free only if free everywhere inside the cell (default true).
     #[serde(default = "default_certified")]
     pub certified: bool,
+    /// The link body of `full-link` collision: `"brick"` (default) or `"capsule"`.
+    #[serde(default)]
+    pub link_body: BodyShape,
 }
 
 fn default_resolution_deg() -> f64 {
@@ -241,6 +267,7 @@ impl Default for CSpaceSpec {
             collision: CollisionMode::default(),
             margin_m: 0.0,
             certified: default_certified(),
+            link_body: BodyShape::Brick,
         }
     }
 }
@@ -260,6 +287,8 @@ pub struct CSpaceParams {
     /// Cell size of the workspace grid the `tip-ik` transform starts from, metres (default
     /// 0.005, the thesis' 0.5 cm).
     pub workspace_cell_m: f64,
+    /// The link body of `full-link` collision (default brick).
+    pub link_body: BodyShape,
 }
 
 impl Default for CSpaceParams {
@@ -270,6 +299,7 @@ impl Default for CSpaceParams {
             margin_m: 0.0,
             certified: true,
             workspace_cell_m: crate::workspace::THESIS_CELL_M,
+            link_body: BodyShape::Brick,
         }
     }
 }
@@ -286,6 +316,7 @@ impl CSpaceSpec {
             collision: self.collision,
             margin_m: self.margin_m,
             certified: self.certified,
+            link_body: self.link_body,
             ..CSpaceParams::default()
         };
         if !self.resolution_deg.is_finite() || self.resolution_deg <= 0.0 {

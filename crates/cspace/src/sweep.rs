@@ -24,37 +24,57 @@ use std::f64::consts::{PI, TAU};
 use twolink_kin::{LinkBody, Point2, Vector2};
 
 use crate::geom::{ConvexPolygon, convex_intersect, segment_distance_sq};
+use crate::spec::BodyShape;
 
 /// A closed arc of directions `[start, end]`, radians, `end − start ∈ [0, 2π]`.
 pub(crate) type Arc = (f64, f64);
 
-/// A collision body in its link frame (origin at the joint axis, X along the link).
+/// A collision body in its link frame (origin at the joint axis, X along the link): a convex
+/// core (polygon, segment or point) grown by `radius`.
 #[derive(Clone, Debug)]
 pub(crate) struct Body {
-    /// Counter-clockwise vertices: 4 for a link brick, 1 for the tip point.
+    /// Counter-clockwise vertices of the core: 4 for a link brick, 2 for a capsule's segment, 1
+    /// for the tip point.
     pub verts: Vec<Vector2>,
-    /// Outward edge normals (empty for a point).
+    /// Outward edge normals of the core (both sides for a segment, none for a point).
     pub normals: Vec<Vector2>,
-    /// Largest distance of a body point from the joint axis.
+    /// Largest distance of a core point from the joint axis.
     pub reach: f64,
+    /// How much the core is grown (a capsule's half width; 0 otherwise).
+    pub radius: f64,
 }
 
 impl Body {
-    /// The brick of a link.
-    pub fn link(b: LinkBody) -> Body {
-        let verts: Vec<Vector2> = b.corners().iter().map(|&[x, y]| Vector2::new(x, y)).collect();
-        let normals = vec![
-            Vector2::new(0.0, -1.0),
-            Vector2::new(1.0, 0.0),
-            Vector2::new(0.0, 1.0),
-            Vector2::new(-1.0, 0.0),
-        ];
-        Body { verts, normals, reach: b.reach_m() }
+    /// The body of a link in the given shape.
+    pub fn link(b: LinkBody, shape: BodyShape) -> Body {
+        match shape {
+            BodyShape::Brick => {
+                let verts: Vec<Vector2> = b.corners().iter().map(|&[x, y]| Vector2::new(x, y)).collect();
+                let normals = vec![
+                    Vector2::new(0.0, -1.0),
+                    Vector2::new(1.0, 0.0),
+                    Vector2::new(0.0, 1.0),
+                    Vector2::new(-1.0, 0.0),
+                ];
+                Body { verts, normals, reach: b.reach_m(), radius: 0.0 }
+            }
+            BodyShape::Capsule => Body {
+                verts: vec![Vector2::new(b.x_min_m, 0.0), Vector2::new(b.x_max_m, 0.0)],
+                normals: vec![Vector2::new(0.0, -1.0), Vector2::new(0.0, 1.0)],
+                reach: b.x_min_m.abs().max(b.x_max_m.abs()),
+                radius: b.half_width_m,
+            },
+        }
     }
 
     /// A single point on the link's X axis (the tip).
     pub fn point(x: f64) -> Body {
-        Body { verts: vec![Vector2::new(x, 0.0)], normals: Vec::new(), reach: x.abs() }
+        Body { verts: vec![Vector2::new(x, 0.0)], normals: Vec::new(), reach: x.abs(), radius: 0.0 }
+    }
+
+    /// The farthest any body point gets from the joint axis.
+    pub fn extent(&self) -> f64 {
+        self.reach + self.radius
     }
 }
 
@@ -96,6 +116,8 @@ impl Sweeper {
     /// Appends to `out` closed arcs of θ covering exactly the angles at which `body`, rotated by
     /// θ about `pivot`, is within `m` of `piece` (touching included).
     pub fn arcs(&mut self, pivot: Point2, body: &Body, piece: &Piece, m: f64, out: &mut Vec<Arc>) {
+        // the body's growth is margin for its core
+        let m = m + body.radius;
         let (bc, br) = piece.bounds();
         if (bc - pivot).norm() - br > body.reach + m {
             return;
@@ -153,8 +175,8 @@ impl Sweeper {
         }
         merge_arcs(&mut union);
         out.extend_from_slice(&union);
-        // (c) gaps of U: overlapping with no vertex near the other shape (a point body cannot)
-        if body.verts.len() >= 3 {
+        // (c) gaps of U: overlapping with no vertex near the other shape (a point cannot)
+        if body.verts.len() >= 2 {
             let n = union.len();
             let gaps: Vec<Arc> = if n == 0 {
                 vec![(-PI, PI)]

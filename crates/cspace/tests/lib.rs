@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use twolink_cspace::{
-    CSpace, CSpaceParams, CSpaceSpec, CellState, Checker, CollisionMode, Error, Geometry, ObstacleSpec,
-    Obstacles, Part, WorkspaceGrid,
+    BodyShape, CSpace, CSpaceParams, CSpaceSpec, CellState, Checker, CollisionMode, Error, Geometry,
+    ObstacleSpec, Obstacles, Part, WorkspaceGrid,
 };
 use twolink_kin::{Arm, JointPos, Point2, Preset, interpolate};
 
@@ -276,6 +276,94 @@ fn full_link_agrees_with_the_brute_force_reference_on_every_cell() {
     assert!(excluded < checked / 1000, "excluded {excluded} of {checked}");
 }
 
+/// Distance from the segment `a`–`b` to a shape (0 when they meet), brute force.
+fn segment_shape_distance(a: V, b: V, shape: &RefShape) -> f64 {
+    match shape {
+        RefShape::Disk(c, r) => (seg_dist(*c, a, b) - r).max(0.0),
+        RefShape::Poly(poly) => {
+            let n = poly.len();
+            let crosses = |p: V, q: V| {
+                let (d1, d2) = ((b - a).cross(p - a), (b - a).cross(q - a));
+                let (d3, d4) = ((q - p).cross(a - p), (q - p).cross(b - p));
+                d1 * d2 <= 0.0 && d3 * d4 <= 0.0
+            };
+            let inside = |x: V| {
+                let mut inside = false;
+                for k in 0..n {
+                    let (p, q) = (poly[k], poly[(k + 1) % n]);
+                    if (p.1 > x.1) != (q.1 > x.1) && x.0 < p.0 + (x.1 - p.1) * (q.0 - p.0) / (q.1 - p.1) {
+                        inside = !inside;
+                    }
+                }
+                inside
+            };
+            if inside(a) || (0..n).any(|k| crosses(poly[k], poly[(k + 1) % n])) {
+                return 0.0;
+            }
+            let mut d = f64::INFINITY;
+            for k in 0..n {
+                d = d.min(seg_dist(poly[k], a, b));
+                d = d.min(seg_dist(a, poly[k], poly[(k + 1) % n])).min(seg_dist(
+                    b,
+                    poly[k],
+                    poly[(k + 1) % n],
+                ));
+            }
+            d
+        }
+    }
+}
+
+#[test]
+fn capsule_bodies_agree_with_segment_distances() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut checked = 0usize;
+    for k in 0..3 {
+        let arm = if k == 0 { Arm::lab() } else { random_arm(&mut rng) };
+        let (specs, shapes) = random_scene(&mut rng, &arm);
+        let margin = 0.01 * k as f64;
+        let obstacles = Obstacles::from_specs(&arm, &specs, here()).unwrap();
+        let p = CSpaceParams {
+            link_body: BodyShape::Capsule,
+            ..params(CollisionMode::FullLink, false, 3.0, margin)
+        };
+        let cs = CSpace::build(&arm, &obstacles, &p).unwrap();
+        let brick =
+            CSpace::build(&arm, &obstacles, &params(CollisionMode::FullLink, false, 3.0, margin)).unwrap();
+        let [n1, n2] = cs.shape();
+        for i in 0..n1 {
+            for j in 0..n2 {
+                let q = cs.center(i, j);
+                let poses = arm.link_poses(q);
+                let mut hit = false;
+                let mut near = false;
+                for (link, l) in arm.links().iter().enumerate() {
+                    let b = l.body();
+                    let pose = poses.get(link);
+                    let (a, e) = (
+                        V::of(pose * Point2::new(b.x_min_m, 0.0)),
+                        V::of(pose * Point2::new(b.x_max_m, 0.0)),
+                    );
+                    for sh in &shapes {
+                        let d = segment_shape_distance(a, e, sh) - b.half_width_m - margin;
+                        hit |= d < 0.0;
+                        near |= d.abs() < 1e-6;
+                    }
+                }
+                if near && !hit {
+                    continue;
+                }
+                checked += 1;
+                assert_eq!(cs.is_free_cell(i, j), !hit, "scene {k}, cell ({i}, {j}) at {q}");
+                // the capsule contains the brick
+                assert!(!cs.is_free_cell(i, j) || brick.is_free_cell(i, j));
+            }
+        }
+        assert!(cs.explain(cs.center(0, 0)).iter().all(|c| c.distance_m <= margin));
+    }
+    assert!(checked > 35_000, "{checked}");
+}
+
 #[test]
 fn tip_agrees_with_point_distances_and_full_link_with_parry() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -328,7 +416,10 @@ fn certified_free_segments_are_collision_free_under_dense_sampling() {
         let obstacles = Obstacles::from_specs(&arm, &specs, here()).unwrap();
         let margin = if scene == 3 { 0.015 } else { 0.0 };
         let mode = if scene == 2 { CollisionMode::Tip } else { CollisionMode::FullLink };
-        let cs = CSpace::build(&arm, &obstacles, &params(mode, true, 2.0, margin)).unwrap();
+        let link_body = if scene == 1 { BodyShape::Capsule } else { BodyShape::Brick };
+        let cs =
+            CSpace::build(&arm, &obstacles, &CSpaceParams { link_body, ..params(mode, true, 2.0, margin) })
+                .unwrap();
         let checker = cs.checker();
         let lim = *arm.limits();
         let mut found = 0;
@@ -640,7 +731,7 @@ fn fingerprint_is_stable_and_tracks_what_the_grid_depends_on() {
     let p = CSpaceParams { resolution_rad: 2f64.to_radians(), ..Default::default() };
     let fp = CSpace::build(&arm, &obstacles, &p).unwrap().fingerprint();
     // fixed by FNV-1a over the documented inputs: a change here invalidates saved roadmaps
-    assert_eq!(fp, 0xd642_4c2e_a51c_e2cf_u64, "fingerprint changed: {fp:#018x}");
+    assert_eq!(fp, 0x68ac_00b4_a270_5d71_u64, "fingerprint changed: {fp:#018x}");
     // names do not matter
     let mut named = specs.clone();
     if let ObstacleSpec::Circle { name, .. } = &mut named[0] {
@@ -653,6 +744,7 @@ fn fingerprint_is_stable_and_tracks_what_the_grid_depends_on() {
         CSpaceParams { margin_m: 0.01, ..p },
         CSpaceParams { certified: false, ..p },
         CSpaceParams { collision: CollisionMode::Tip, ..p },
+        CSpaceParams { link_body: BodyShape::Capsule, ..p },
         CSpaceParams { resolution_rad: 3f64.to_radians(), ..p },
     ];
     for v in variants {
@@ -681,6 +773,9 @@ fn scene_tables_parse_with_defaults_and_reject_unknown_fields() {
     let spec: CSpaceSpec =
         toml::from_str("resolution_deg = 0.5\ncollision = \"tip-ik\"\ncertified = false").unwrap();
     assert_eq!(spec.collision, CollisionMode::TipIk);
+    let spec: CSpaceSpec = toml::from_str("link_body = \"capsule\"").unwrap();
+    assert_eq!(spec.params().unwrap().link_body, BodyShape::Capsule);
+    assert!(toml::from_str::<CSpaceSpec>("link_body = \"cylinder\"").is_err());
     assert!(
         toml::from_str::<CSpaceSpec>("resolution = 1.0").unwrap_err().to_string().contains("unknown field")
     );
