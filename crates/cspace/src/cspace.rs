@@ -16,7 +16,7 @@
 //! `ρ·|δ1| ≤ r1·Δ/2`; a point `v` of link 2 (link frame) sits at `elbow(q1) + R(q1 + q2)·v`, so it
 //! moves at most `a1·|δ1| + |v|·|δ1 + δ2| ≤ a1·Δ/2 + r2·Δ`, where `r_k` is the body's reach
 //! ([`twolink_kin::LinkBody::reach_m`]: the farthest body point from its joint axis, overhang and
-//! width included). The tip moves at most `a1·Δ/2 + a2·Δ`. Testing the cell centre with the
+//! width included; for a capsule `max(overhang, length) + width/2`). The tip moves at most `a1·Δ/2 + a2·Δ`. Testing the cell centre with the
 //! margin grown by that bound (plus 1 nm for rounding) therefore certifies the whole cell; with
 //! the closed supercover of [`CSpace::segment_free`], every point of a free segment lies in a free
 //! closed cell, so a free segment is collision-free everywhere, not only at samples.
