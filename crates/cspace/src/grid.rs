@@ -157,11 +157,14 @@ impl Grid {
         let (ua, va) = self.coords(a);
         let (ub, vb) = self.coords(b);
         let [n1, n2] = self.shape;
-        if (ub - ua).abs() <= (vb - va).abs() || self.cols.is_empty() {
-            walk(&self.bits, self.words_per_row, [n1, n2], (ua, va), (ub, vb))
+        // one walk with its inputs selected (not two inlined copies behind a branch)
+        let rows = (ub - ua).abs() <= (vb - va).abs() || self.cols.is_empty();
+        let (bits, words, shape, a, b) = if rows {
+            (&self.bits[..], self.words_per_row, [n1, n2], (ua, va), (ub, vb))
         } else {
-            walk(&self.cols, self.words_per_col, [n2, n1], (va, ua), (vb, ub))
-        }
+            (&self.cols[..], self.words_per_col, [n2, n1], (va, ua), (vb, ub))
+        };
+        walk(bits, words, shape, a, b)
     }
 }
 
@@ -172,28 +175,34 @@ impl Grid {
 fn walk(bits: &[u64], words_per_line: usize, shape: [usize; 2], a: (f64, f64), b: (f64, f64)) -> bool {
     let ((u0, v0), (u1, v1)) = if a.0 <= b.0 { (a, b) } else { (b, a) };
     let (v_min, v_max) = if v0 <= v1 { (v0, v1) } else { (v1, v0) };
-    // Coordinates are ≥ 0 inside the limits, so `x as usize` is ⌊x⌋ for every argument below.
-    // The first index touched is ⌈x − ½ − ε⌉; ⌊x + ½ − 2ε⌋ equals it or is one lower (when x −
-    // ½ is within ε above an integer): a cell more, never one less.
-    let first = |x: f64| (x + 0.5 - 2.0 * CELL_EPS) as usize;
-    let last = |x: f64, n: usize| ((x + 0.5 + CELL_EPS) as usize).min(n - 1);
+    // Coordinates are ≥ 0 inside the limits, so truncation is ⌊x⌋ for every argument below (via
+    // i64: a cheaper saturating conversion than to u64). The first index touched is
+    // ⌈x − ½ − ε⌉; ⌊x + ½ − 2ε⌋ equals it or is one lower (when x − ½ is within ε above an
+    // integer): a cell more, never one less.
+    let first = |x: f64| (x + 0.5 - 2.0 * CELL_EPS) as i64 as usize;
+    let last = |x: f64, n: usize| ((x + 0.5 + CELL_EPS) as i64 as usize).min(n - 1);
     let (l_first, l_last) = (first(u0), last(u1, shape[0]));
     let du = u1 - u0;
     // v at the lower edge of slab l is p(l) = v0 + (l − ½ − ε − u0)·slope; clamping to the
     // segment's v range is the same as clamping the slab to [u0, u1] (v is monotone).
-    let slope = if du > 0.0 { (v1 - v0) / du } else { 0.0 };
-    let width = (1.0 + 2.0 * CELL_EPS) * slope;
-    let p0 = v0 - (0.5 + CELL_EPS + u0) * slope;
+    let (slope, p0, w_lo, w_hi) = if du > 0.0 {
+        let slope = (v1 - v0) / du;
+        let width = (1.0 + 2.0 * CELL_EPS) * slope;
+        // the slab's v range is [p + w_lo, p + w_hi] whatever the sign of the slope
+        let (w_lo, w_hi) = if width < 0.0 { (width, 0.0) } else { (0.0, width) };
+        (slope, v0 - (0.5 + CELL_EPS + u0) * slope, w_lo, w_hi)
+    } else {
+        // along v only: every slab (one, or two on a border) sees the whole v range
+        (0.0, v_min, 0.0, v_max - v_min)
+    };
     for l in l_first..=l_last {
-        let (p, q) = if du > 0.0 {
-            let p = p0 + l as f64 * slope;
-            (p, p + width)
-        } else {
-            (v_min, v_max)
-        };
-        let (lo, hi) = if p <= q { (p, q) } else { (q, p) };
-        let j0 = first(lo.max(v_min));
-        let j1 = last(hi.min(v_max), shape[1]);
+        let p = p0 + l as f64 * slope;
+        let (lo, hi) = (p + w_lo, p + w_hi);
+        // clamp to the segment's v range (written so that it compiles to maxsd/minsd)
+        let lo = if lo < v_min { v_min } else { lo };
+        let hi = if hi > v_max { v_max } else { hi };
+        let j0 = first(lo);
+        let j1 = last(hi, shape[1]);
         let base = l * words_per_line;
         let (w0, w1) = (j0 / 64, j1 / 64);
         let free = if w0 == w1 {
