@@ -61,12 +61,6 @@ pub enum Error {
         /// What is wrong.
         problem: String,
     },
-    /// A configuration passed to a query is not finite.
-    #[error("configuration {q} is not finite")]
-    NonFiniteConfig {
-        /// The configuration.
-        q: twolink_kin::JointPos,
-    },
     /// An error of the arm model (FK/IK, limits).
     #[error(transparent)]
     Kin(#[from] twolink_kin::Error),
