@@ -1,7 +1,20 @@
-# The two commands of the README. Nothing beyond a Rust toolchain and Python 3 is assumed.
-.PHONY: test test-rust
+# The README's commands. Nothing beyond a Rust toolchain and Python 3 is assumed: the Python side
+# (pytest, mcap, numpy) is installed into a fresh venv under .venv.
+VENV ?= .venv
+PY := $(VENV)/bin/python
 
-test: test-rust
+.PHONY: test test-rust test-python
+
+test: test-rust test-python
 
 test-rust:
 	cargo test --locked
+
+$(VENV)/.ready: Makefile
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet pytest mcap numpy
+	touch $@
+
+test-python: $(VENV)/.ready
+	$(PY) -m pytest -q crates/sim/tests/python
