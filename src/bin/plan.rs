@@ -1,0 +1,259 @@
+//! The `plan` command: a scene file in; the C-space, the planned paths, their trajectories, the
+//! closed-loop runs, logs and figures out (SCENE.md fixes the names). Argument parsing, progress
+//! and exit codes live here; everything else is the `twolink` library.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Parser, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use twolink::planner::Method;
+use twolink::sim::PlantPreset;
+use twolink::{Options, Overrides, Progress, Scene, Summary};
+
+const AFTER_HELP: &str = "\
+Examples:
+  plan --out out                        run the built-in default scene (the thesis' lab arm
+                                        around a taught bottle) and write everything into out/
+  plan scenes/shapes.toml --out out     run a scene file
+  plan --example > my.toml              start your own scene from the default one
+  plan my.toml --out out --no-sim       plan and time the paths, skip the physics runs
+  plan my.toml --out out --plant ideal --method random-walk --seed 7
+
+Outputs in DIR: summary.json (C-space, roadmap, every query: found, waypoints, lengths, reason,
+tracking errors, clearance; timing_ms), cspace.npy (uint8, 1 = free, row i = q1), per found query
+trajectory_<k>.csv and run_<k>.mcap (open it in Foxglove), and the figures cspace.png,
+workspace.png, tracking_<k>.png, torque_<k>.png (also .svg).
+
+Exit codes: 0 the scene ran (an unsolvable query is reported in summary.json and on stderr, not an
+error); 2 invalid input (file, syntax, field, value, output folder) with one line on stderr and no
+outputs; 1 any other failure. The scene format: docs/scene.md.";
+
+/// Plans collision-free motions for a two-link arm, times them into trajectories, follows them
+/// in closed loop on a physics plant, and writes logs and figures.
+#[derive(Debug, Parser)]
+#[command(name = "plan", version, about, after_help = AFTER_HELP)]
+struct Cli {
+    /// The scene file (TOML; see docs/scene.md). Without it, the built-in default scene.
+    scene: Option<PathBuf>,
+
+    /// The output folder (created if needed).
+    #[arg(short, long, value_name = "DIR", required_unless_present = "example")]
+    out: Option<PathBuf>,
+
+    /// Print the default scene as TOML and exit.
+    #[arg(long, conflicts_with_all = ["scene", "out"])]
+    example: bool,
+
+    /// The roadmap's random seed (overrides [roadmap] seed).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+
+    /// The plant to run on (overrides [plant] preset): the rigid arm alone, or with the lab
+    /// arm's friction, drive, encoders and noise.
+    #[arg(long, value_enum, value_name = "PLANT")]
+    plant: Option<PlantArg>,
+
+    /// The roadmap search (overrides [search] method).
+    #[arg(long, value_enum, value_name = "METHOD")]
+    method: Option<MethodArg>,
+
+    /// Do not run the paths on the plant (no run_<k>.mcap, no tracking figures).
+    #[arg(long)]
+    no_sim: bool,
+
+    /// Do not draw the figures.
+    #[arg(long)]
+    no_figures: bool,
+
+    /// Draw PNG figures only, no SVG copies.
+    #[arg(long)]
+    no_svg: bool,
+
+    /// No progress display and no summary on stdout (errors and unsolved queries still go to
+    /// stderr).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum PlantArg {
+    /// The rigid arm, no imperfections.
+    Ideal,
+    /// With the lab arm's friction, stiction, drive, encoders and noise.
+    Lab,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MethodArg {
+    /// A* on the roadmap (optimal on the roadmap).
+    Astar,
+    /// The thesis' goal-directed random walk.
+    RandomWalk,
+}
+
+/// Errors that are the user's input (exit 2) as opposed to failures (exit 1).
+#[derive(Debug)]
+struct InputError;
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("invalid input")
+    }
+}
+
+/// Shows each stage as a spinner on stderr.
+struct Spinner {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress for Spinner {
+    fn start(&mut self, stage: &str, total: Option<u64>) {
+        let bar = match total {
+            Some(n) if n > 0 => ProgressBar::new(n).with_style(
+                ProgressStyle::with_template("{spinner} {msg:12} [{bar:30}] {pos}/{len} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+            ),
+            _ => ProgressBar::new_spinner().with_style(
+                ProgressStyle::with_template("{spinner} {msg:12} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            ),
+        };
+        bar.set_message(stage.to_string());
+        bar.enable_steady_tick(Duration::from_millis(100));
+        self.bar = Some(bar);
+    }
+
+    fn step(&mut self, _what: &str) {
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+    }
+
+    fn finish(&mut self, _stage: &str) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.downcast_ref::<InputError>().is_some()
+                || err
+                    .chain()
+                    .any(|e| e.downcast_ref::<twolink::Error>().is_some_and(twolink::Error::is_input))
+            {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    if cli.example {
+        print!("{}", twolink::DEFAULT_SCENE_TOML);
+        return Ok(());
+    }
+    let out = cli.out.as_ref().context(InputError)?;
+    let scene = match &cli.scene {
+        Some(path) => Scene::from_toml(path)?,
+        None => Scene::default_scene(),
+    };
+    let overrides = Overrides {
+        seed: cli.seed,
+        plant: cli.plant.map(|p| match p {
+            PlantArg::Ideal => PlantPreset::Ideal,
+            PlantArg::Lab => PlantPreset::Lab,
+        }),
+        method: cli.method.map(|m| match m {
+            MethodArg::Astar => Method::Astar,
+            MethodArg::RandomWalk => Method::RandomWalk,
+        }),
+    };
+    let scene = if overrides == Overrides::default() { scene } else { scene.with_overrides(&overrides)? };
+    let options = Options { simulate: !cli.no_sim, figures: !cli.no_figures, svg: !cli.no_svg };
+    let show_progress = !cli.quiet && std::io::stderr().is_terminal();
+    let summary = if show_progress {
+        twolink::plan(&scene, out, &options, &mut Spinner { bar: None })?
+    } else {
+        twolink::plan(&scene, out, &options, &mut ())?
+    };
+    for q in summary.queries.iter().filter(|q| !q.found) {
+        let name = q.name.as_ref().map(|n| format!(" ({n:?})")).unwrap_or_default();
+        eprintln!("query {}{name}: not found: {}", q.index, q.reason.as_deref().unwrap_or("no reason given"));
+    }
+    if !cli.quiet {
+        print_summary(&summary, out);
+    }
+    Ok(())
+}
+
+fn print_summary(s: &Summary, out: &std::path::Path) {
+    let name = s.scene_name.as_deref().unwrap_or(&s.scene_path);
+    println!("scene: {name} ({})", s.scene_path);
+    let c = &s.cspace;
+    println!(
+        "C-space: {} × {} cells at {}°, {}, {:.1} % free ({:.0} ms)",
+        c.shape[0],
+        c.shape[1],
+        c.resolution_deg,
+        c.collision,
+        100.0 * c.free_fraction,
+        s.timing_ms.cspace
+    );
+    let r = &s.roadmap.stats;
+    println!(
+        "roadmap: {} nodes, {} edges, seed {} ({:.0} ms)",
+        r.nodes, r.edges, r.seed, s.timing_ms.roadmap
+    );
+    for q in &s.queries {
+        let name = q.name.as_ref().map(|n| format!(" ({n})")).unwrap_or_default();
+        if !q.found {
+            println!("query {}{name}: not found", q.index);
+            continue;
+        }
+        let mut line = format!(
+            "query {}{name}: {} with {} waypoints, {:.3} rad, tip {:.3} m",
+            q.index,
+            if q.kind == "waypoints_rad" { "given path is free" } else { "found" },
+            q.waypoints_rad.len(),
+            q.joint_length_rad,
+            q.tip_length_m
+        );
+        if let Some(run) = &q.run {
+            line.push_str(&format!(
+                "; {} plant tracked within {:.4}/{:.4} rad",
+                run.plant, run.max_abs_error_rad[0], run.max_abs_error_rad[1]
+            ));
+            if let Some(c) = run.min_clearance_m {
+                line.push_str(&format!(", min clearance {c:.4} m"));
+            }
+            if run.collided {
+                line.push_str(" (CONTACT)");
+            }
+        }
+        println!("{line}");
+    }
+    println!("wrote {} files to {} in {:.0} ms", s.files.len(), out.display(), s.timing_ms.total);
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_is_well_formed() {
+        super::Cli::command().debug_assert();
+    }
+}
