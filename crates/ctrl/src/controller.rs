@@ -7,8 +7,9 @@
 
 use twolink_kin::{Arm, JointPos, Vector2};
 
-use crate::error::{Result, finite};
+use crate::error::Result;
 use crate::{Pid, PidOutput, PidParams, Sample, feedforward};
+use twolink_kin::param::finite;
 
 /// What one controller step produced for both joints.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -100,25 +100,12 @@ pub enum Error {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// `value` if finite, else [`Error::NonFinite`].
-pub(crate) fn finite(field: impl Into<String>, value: f64) -> Result<f64> {
-    if value.is_finite() { Ok(value) } else { Err(Error::NonFinite { field: field.into(), value }) }
-}
-
-/// `value` if finite and positive.
-pub(crate) fn positive(field: impl Into<String>, value: f64) -> Result<f64> {
-    let field = field.into();
-    let v = finite(field.clone(), value)?;
-    if v > 0.0 { Ok(v) } else { Err(Error::OutOfRange { field, value, expected: "must be positive" }) }
-}
-
-/// `value` if finite and zero or positive.
-pub(crate) fn non_negative(field: impl Into<String>, value: f64) -> Result<f64> {
-    let field = field.into();
-    let v = finite(field.clone(), value)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::OutOfRange { field, value, expected: "must be zero or positive" })
+impl From<twolink_kin::param::ParamError> for Error {
+    fn from(e: twolink_kin::param::ParamError) -> Self {
+        use twolink_kin::param::ParamError as P;
+        match e {
+            P::NonFinite { field, value } => Error::NonFinite { field, value },
+            P::OutOfRange { field, value, expected } => Error::OutOfRange { field, value, expected },
+        }
     }
 }

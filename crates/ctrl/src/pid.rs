@@ -39,7 +39,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, finite, non_negative, positive};
+use crate::error::{Error, Result};
+use twolink_kin::param::{finite, non_negative, positive};
 
 /// The lab controllers' output saturation, ±3.14 drive units (the thesis' setting, ±10 V after
 /// scaling; the number is the thesis', not π).

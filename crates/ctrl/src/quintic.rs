@@ -29,7 +29,8 @@
 
 use nalgebra::{Matrix6, Vector6};
 
-use crate::error::{Error, Result, finite, positive};
+use crate::error::{Error, Result};
+use twolink_kin::param::{finite, positive};
 
 /// Peak velocity of a rest-to-rest quintic is `PEAK_VELOCITY · |Δq| / T`.
 pub const PEAK_VELOCITY: f64 = 15.0 / 8.0;

@@ -34,8 +34,9 @@
 use serde::{Deserialize, Serialize};
 use twolink_kin::Arm;
 
-use crate::error::{Error, Result, finite, positive};
+use crate::error::{Error, Result};
 use crate::{AntiWindup, Controller, Discretization, MotionLimits, PidParams, Profile, Timing};
+use twolink_kin::param::{finite, positive};
 
 /// The largest number of rows a sampled table may have (10⁷: 2.8 h at 1 kHz, ≈ 560 MB).
 pub const MAX_SAMPLES: f64 = 1e7;

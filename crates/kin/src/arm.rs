@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::param::{finite, non_negative, positive};
 use crate::{Error, JointPos, Result};
 
 /// One link as built: geometry and material. Lengths in metres.
@@ -190,24 +191,6 @@ pub struct Arm {
     pub(crate) dyn_consts: DynConsts,
 }
 
-fn check_finite(field: String, value: f64) -> Result<f64> {
-    if value.is_finite() { Ok(value) } else { Err(Error::NonFinite { field, value }) }
-}
-
-fn check_positive(field: String, value: f64) -> Result<f64> {
-    let v = check_finite(field.clone(), value)?;
-    if v > 0.0 { Ok(v) } else { Err(Error::OutOfRange { field, value, expected: "must be positive" }) }
-}
-
-fn check_non_negative(field: String, value: f64) -> Result<f64> {
-    let v = check_finite(field.clone(), value)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::OutOfRange { field, value, expected: "must be zero or positive" })
-    }
-}
-
 impl Arm {
     /// Validates the parameters: every number finite; lengths, widths, heights and densities
     /// positive; overhangs zero or positive; for each joint `-π < lo < hi ≤ π`.
@@ -227,17 +210,17 @@ impl Arm {
     /// ```
     pub fn new(params: ArmParams) -> Result<Arm> {
         for (i, l) in params.links.iter().enumerate() {
-            check_positive(format!("link_lengths_m[{i}]"), l.length_m)?;
-            check_positive(format!("link_widths_m[{i}]"), l.width_m)?;
-            check_non_negative(format!("link_overhangs_m[{i}]"), l.overhang_m)?;
-            check_positive(format!("link_heights_m[{i}]"), l.height_m)?;
-            check_positive(format!("link_densities_kg_m3[{i}]"), l.density_kg_m3)?;
+            positive(format!("link_lengths_m[{i}]"), l.length_m)?;
+            positive(format!("link_widths_m[{i}]"), l.width_m)?;
+            non_negative(format!("link_overhangs_m[{i}]"), l.overhang_m)?;
+            positive(format!("link_heights_m[{i}]"), l.height_m)?;
+            positive(format!("link_densities_kg_m3[{i}]"), l.density_kg_m3)?;
         }
         for joint in 0..2 {
             let [lo, hi] = params.limits.joint(joint);
             let field = |side| format!("joint_limits_deg[{joint}][{side}]");
-            check_finite(field(0), lo)?;
-            check_finite(field(1), hi)?;
+            finite(field(0), lo)?;
+            finite(field(1), hi)?;
             // Checked in degrees, with a hair of slack, so that 180° survives the conversion.
             let in_range = |v: f64| v.to_degrees() > -180.0 + 1e-9 && v.to_degrees() <= 180.0 + 1e-9;
             for (side, v) in [(0, lo), (1, hi)] {
@@ -341,7 +324,7 @@ impl Arm {
     pub fn check_limits(&self, q: JointPos) -> Result<()> {
         for joint in 0..2 {
             let v = q[joint];
-            check_finite(format!("q{}", joint + 1), v)?;
+            finite(format!("q{}", joint + 1), v)?;
             let [lo, hi] = self.params.limits.joint(joint);
             if !(lo..=hi).contains(&v) {
                 return Err(Error::BeyondJointLimits { joint, value: v, lo, hi });

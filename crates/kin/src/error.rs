@@ -90,5 +90,15 @@ fn fmt_solutions(solutions: &[JointPos]) -> String {
         .join(" and ")
 }
 
+impl From<crate::param::ParamError> for Error {
+    fn from(e: crate::param::ParamError) -> Self {
+        use crate::param::ParamError as P;
+        match e {
+            P::NonFinite { field, value } => Error::NonFinite { field, value },
+            P::OutOfRange { field, value, expected } => Error::OutOfRange { field, value, expected },
+        }
+    }
+}
+
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

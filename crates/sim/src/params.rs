@@ -21,7 +21,8 @@
 use twolink_ctrl::LAB_OUTPUT_LIMIT;
 
 use crate::Error;
-use crate::error::{Result, finite, non_negative, positive};
+use crate::error::Result;
+use twolink_kin::param::{finite, non_negative, positive};
 
 /// Viscous and Coulomb friction with stiction, per joint `[joint 1, joint 2]`.
 #[derive(Clone, Copy, Debug, PartialEq)]

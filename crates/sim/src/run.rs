@@ -11,8 +11,8 @@
 use twolink_ctrl::{Pid, PidOutput, PidParams, Sample, Trajectory, feedforward};
 use twolink_kin::{Arm, JointPos, Vector2};
 
-use crate::error::positive;
 use crate::{Error, McapLog, Plant, PlantParams, Result, Run, RunSample};
+use twolink_kin::param::{finite, positive};
 
 /// What the closed loop follows.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,7 +112,7 @@ pub fn run(
 ) -> Result<Run> {
     positive("run.duration_s", opts.duration_s)?;
     for (j, g) in opts.output_gain.iter().enumerate() {
-        crate::error::finite(format!("run.output_gain[{j}]"), *g)?;
+        finite(format!("run.output_gain[{j}]"), *g)?;
     }
     let start = opts.start.unwrap_or_else(|| reference.start());
     let mut plant = Plant::new(arm, plant, start)?;

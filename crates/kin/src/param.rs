@@ -1,0 +1,83 @@
+//! Validation of scalar parameters: the one set of checks every crate's scene tables use, so a
+//! bad number reads the same everywhere. Each crate turns a [`ParamError`] into its own `Error`
+//! with `From` (the `?` operator does it).
+
+/// A scalar parameter that failed validation. `field` is the scene-file name of the value, e.g.
+/// `plant.step_s` or `link_lengths_m[0]`.
+/// Exhaustive on purpose: each crate maps both variants onto its own `Error`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// NaN or infinite.
+    #[error("{field} must be a finite number, got {value}")]
+    NonFinite {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// Outside its allowed range.
+    #[error("{field} = {value} is out of range: {expected}")]
+    OutOfRange {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// What the value must satisfy, e.g. "must be positive".
+        expected: &'static str,
+    },
+}
+
+/// `value` if it is finite.
+///
+/// # Errors
+/// [`ParamError::NonFinite`] naming `field`.
+///
+/// # Examples
+/// ```
+/// use twolink_kin::param::finite;
+/// assert_eq!(finite("x_m", 1.5), Ok(1.5));
+/// assert_eq!(finite("x_m", f64::NAN).unwrap_err().to_string(), "x_m must be a finite number, got NaN");
+/// ```
+pub fn finite(field: impl Into<String>, value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() { Ok(value) } else { Err(ParamError::NonFinite { field: field.into(), value }) }
+}
+
+/// `value` if it is finite and positive.
+///
+/// # Errors
+/// [`ParamError::NonFinite`] or [`ParamError::OutOfRange`] naming `field`.
+///
+/// # Examples
+/// ```
+/// use twolink_kin::param::positive;
+/// assert!(positive("radius_m", 0.1).is_ok());
+/// assert_eq!(positive("radius_m", 0.0).unwrap_err().to_string(), "radius_m = 0 is out of range: must be positive");
+/// ```
+pub fn positive(field: impl Into<String>, value: f64) -> Result<f64, ParamError> {
+    let field = field.into();
+    if finite(field.as_str(), value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError::OutOfRange { field, value, expected: "must be positive" })
+    }
+}
+
+/// `value` if it is finite and zero or positive.
+///
+/// # Errors
+/// [`ParamError::NonFinite`] or [`ParamError::OutOfRange`] naming `field`.
+///
+/// # Examples
+/// ```
+/// use twolink_kin::param::non_negative;
+/// assert!(non_negative("overhang_m", 0.0).is_ok());
+/// assert!(non_negative("overhang_m", -0.01).is_err());
+/// ```
+pub fn non_negative(field: impl Into<String>, value: f64) -> Result<f64, ParamError> {
+    let field = field.into();
+    if finite(field.as_str(), value)? >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError::OutOfRange { field, value, expected: "must be zero or positive" })
+    }
+}
