@@ -267,30 +267,24 @@ impl Trajectory {
 
     /// The analytic peak `|q̇ⱼ|` of each segment, rad/s: `[[seg0 j1, seg0 j2], …]`.
     pub fn peak_velocities_rad_s(&self) -> Vec<[f64; 2]> {
-        self.segments
-            .iter()
-            .map(|s| {
-                let dq = s.to - s.from;
-                let t = s.duration_s();
-                if t > 0.0 {
-                    [self.profile.peak_velocity(dq.q1, t), self.profile.peak_velocity(dq.q2, t)]
-                } else {
-                    [0.0, 0.0]
-                }
-            })
-            .collect()
+        self.segment_peaks(Profile::peak_velocity)
     }
 
     /// The analytic peak `|q̈ⱼ|` inside each segment, rad/s² (0 for the linear profile, see
     /// [`Profile::peak_acceleration`]).
     pub fn peak_accelerations_rad_s2(&self) -> Vec<[f64; 2]> {
+        self.segment_peaks(Profile::peak_acceleration)
+    }
+
+    /// `peak(profile, Δq, T)` of each joint in each segment; 0 for a zero-length segment.
+    fn segment_peaks(&self, peak: impl Fn(Profile, f64, f64) -> f64) -> Vec<[f64; 2]> {
         self.segments
             .iter()
             .map(|s| {
                 let dq = s.to - s.from;
                 let t = s.duration_s();
                 if t > 0.0 {
-                    [self.profile.peak_acceleration(dq.q1, t), self.profile.peak_acceleration(dq.q2, t)]
+                    [peak(self.profile, dq.q1, t), peak(self.profile, dq.q2, t)]
                 } else {
                     [0.0, 0.0]
                 }
