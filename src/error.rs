@@ -3,17 +3,18 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong in loading a scene or running the pipeline.
+/// Everything that can go wrong in loading a scene or running the pipeline. Each message is
+/// complete on one line (the underlying errors are part of it, not a separate source).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// The scene file cannot be read.
-    #[error("cannot read scene file {}: {source}", path.display())]
+    #[error("cannot read scene file {}: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The scene is invalid: TOML syntax, an unknown or mistyped field, a bad value.
     /// Displays as `scene.toml:12:1: arm.link_lengths_m[1] = -0.4 is out of range: must be positive`.
@@ -31,20 +32,20 @@ pub enum Error {
         message: String,
     },
     /// The output folder cannot be created or written.
-    #[error("cannot write to output folder {}: {source}", path.display())]
+    #[error("cannot write to output folder {}: {error}", path.display())]
     OutputDir {
         /// The folder.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A file of the run cannot be written (after the output folder was usable).
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}: {error}", path.display())]
     Write {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A saved roadmap cannot be used.
     #[error("roadmap file {}: {problem}", path.display())]
@@ -63,20 +64,20 @@ pub enum Error {
         problem: String,
     },
     /// The closed-loop simulation failed (diverged, bad log).
-    #[error("query {query}: simulation failed: {source}")]
+    #[error("query {query}: simulation failed: {error}")]
     Sim {
         /// The query's index.
         query: usize,
         /// The simulator's error.
-        source: twolink_sim::Error,
+        error: twolink_sim::Error,
     },
     /// A trajectory could not be built.
-    #[error("query {query}: trajectory: {source}")]
+    #[error("query {query}: trajectory: {error}")]
     Trajectory {
         /// The query's index.
         query: usize,
         /// The trajectory's error.
-        source: twolink_ctrl::Error,
+        error: twolink_ctrl::Error,
     },
 }
 

@@ -37,7 +37,7 @@ impl Staging {
     /// # Errors
     /// [`Error::OutputDir`] if either cannot be created.
     pub fn new(out_dir: &Path) -> Result<Staging> {
-        let err = |source| Error::OutputDir { path: out_dir.to_path_buf(), source };
+        let err = |error| Error::OutputDir { path: out_dir.to_path_buf(), error };
         fs::create_dir_all(out_dir).map_err(err)?;
         let dir = tempfile::Builder::new().prefix(".plan-").tempdir_in(out_dir).map_err(err)?;
         Ok(Staging { out_dir: out_dir.to_path_buf(), dir, names: Vec::new() })
@@ -57,7 +57,7 @@ impl Staging {
     /// [`Error::Write`].
     pub fn create(&mut self, name: &str) -> Result<BufWriter<fs::File>> {
         let path = self.path(name);
-        let f = fs::File::create(&path).map_err(|source| Error::Write { path, source })?;
+        let f = fs::File::create(&path).map_err(|error| Error::Write { path, error })?;
         Ok(BufWriter::new(f))
     }
 
@@ -93,7 +93,7 @@ impl Staging {
         for n in &names {
             let from = self.dir.path().join(n);
             let to = self.out_dir.join(n);
-            fs::rename(&from, &to).map_err(|source| Error::Write { path: to.clone(), source })?;
+            fs::rename(&from, &to).map_err(|error| Error::Write { path: to.clone(), error })?;
         }
         Ok(())
     }

@@ -85,7 +85,7 @@ pub fn plan(
     {
         let w = staging.create("cspace.npy")?;
         let path = staging.path("cspace.npy");
-        write_npy_u8(w, n1, n2, &cspace.to_u8()).map_err(|source| Error::Write { path, source })?;
+        write_npy_u8(w, n1, n2, &cspace.to_u8()).map_err(|error| Error::Write { path, error })?;
     }
     timing.write += ms(t);
 
@@ -146,7 +146,7 @@ pub fn plan(
 
                 let t = Instant::now();
                 let traj = Trajectory::new(&path.waypoints, &scene.spec.trajectory)
-                    .map_err(|source| Error::Trajectory { query: k, source })?;
+                    .map_err(|error| Error::Trajectory { query: k, error })?;
                 let table = traj.table();
                 let torque = TorqueProfile::from_table(&scene.arm, &table);
                 let limit_violation =
@@ -203,7 +203,7 @@ pub fn plan(
                     Some(r) => write_trajectory_csv(w, &table, Some(r), scene.plant.step_s),
                     None => table.write_csv(w),
                 };
-                written.map_err(|source| Error::Write { path: path_csv, source })?;
+                written.map_err(|error| Error::Write { path: path_csv, error })?;
                 timing.write += ms(t);
 
                 ws_queries.push(WsQuery {
@@ -308,7 +308,7 @@ pub fn plan(
     let path = staging.path("summary.json");
     let w = staging.create("summary.json")?;
     serde_json::to_writer_pretty(w, &summary)
-        .map_err(|e| Error::Write { path: path.clone(), source: std::io::Error::other(e) })?;
+        .map_err(|e| Error::Write { path: path.clone(), error: std::io::Error::other(e) })?;
     staging.commit()?;
     progress.finish("write");
     Ok(summary)
@@ -424,7 +424,7 @@ fn min_clearance(checker: &Checker, path: &[JointPos], dt_s: f64) -> (Option<(f6
 }
 
 fn simulate(scene: &Scene, staging: &mut Staging, k: usize, traj: &Trajectory) -> Result<Run> {
-    let sim_err = |source| Error::Sim { query: k, source };
+    let sim_err = |error| Error::Sim { query: k, error };
     let path: PathBuf = staging.path(&format!("run_{k}.mcap"));
     let mut log = McapLog::create(&path, &scene.arm, &LogOptions::default()).map_err(sim_err)?;
     let opts = RunOptions {

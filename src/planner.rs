@@ -140,17 +140,39 @@ pub(crate) fn build(_cspace: &CSpace, spec: &RoadmapSpec) -> Roadmap {
 /// Plans from `start` to `goal` on the roadmap.
 pub(crate) fn plan(
     _roadmap: &Roadmap,
-    _cspace: &CSpace,
+    cspace: &CSpace,
     _arm: &Arm,
-    _start: JointPos,
-    _goal: JointPos,
+    start: JointPos,
+    goal: JointPos,
     _search: &SearchSpec,
 ) -> Result<Path, String> {
+    for (what, q) in [("start", start), ("goal", goal)] {
+        if !cspace.is_free(q) {
+            return Err(in_collision(cspace, what, q));
+        }
+    }
     Err("no planner in this build: crates/prm is not merged yet".into())
+}
+
+/// "the start (..) is in collision: link 1 hits obstacles[0] (circle \"post\")".
+fn in_collision(cspace: &CSpace, what: &str, q: JointPos) -> String {
+    let contacts = cspace.explain(q);
+    let why = if contacts.is_empty() {
+        "it is within the certified growth of an obstacle".to_string()
+    } else {
+        contacts.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
+    };
+    format!("the {what} {} is in collision: {why}", crate::query::describe_config(q))
 }
 
 /// Checks a hand-given path: every straight segment free on the grid.
 pub(crate) fn check(cspace: &CSpace, arm: &Arm, waypoints: &[JointPos]) -> Result<Path, String> {
+    for (k, q) in waypoints.iter().enumerate() {
+        if !cspace.is_free(*q) {
+            let what = if k == 0 { "start".to_string() } else { format!("waypoint {k}") };
+            return Err(in_collision(cspace, &what, *q));
+        }
+    }
     for (k, w) in waypoints.windows(2).enumerate() {
         if !cspace.segment_free(w[0], w[1]) {
             return Err(format!(

@@ -119,8 +119,8 @@ impl Scene {
     /// anything invalid in it.
     pub fn from_toml(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|error| Error::Read { path: path.to_path_buf(), error })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scene::from_str(&text, path, &base)
     }
@@ -222,7 +222,12 @@ impl Scene {
         let mut queries = Vec::with_capacity(spec.queries.len());
         for (k, q) in spec.queries.iter().enumerate() {
             let query = q.validate(&arm).map_err(|(field, message)| {
-                source.error_at(&format!("queries[{k}].{field}"), format!("queries[{k}].{message}"))
+                let message = if message.starts_with(&field) {
+                    format!("queries[{k}].{message}")
+                } else {
+                    format!("queries[{k}]: {message}")
+                };
+                source.error_at(&format!("queries[{k}].{field}"), message)
             })?;
             queries.push(query);
         }
