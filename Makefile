@@ -3,7 +3,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: test test-rust test-python
+.PHONY: test test-rust test-python run
 
 test: test-rust test-python
 
@@ -17,4 +17,8 @@ $(VENV)/.ready: Makefile
 	touch $@
 
 test-python: $(VENV)/.ready
-	$(PY) -m pytest -q crates/sim/tests/python
+	$(PY) -m pytest -q crates/sim/tests/python tests/python
+
+# The README's first command: the default scene into out/.
+run:
+	cargo run --release --bin plan -- --out out

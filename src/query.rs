@@ -71,15 +71,15 @@ fn check_config(arm: &Arm, field: &str, q: [f64; 2]) -> Result<JointPos, FieldEr
         }
     }
     let lim = arm.limits();
-    for j in 0..2 {
+    for (j, &v) in q.iter().enumerate() {
         let [lo, hi] = lim.joint(j);
-        if !(lo..=hi).contains(&q[j]) {
+        if !(lo..=hi).contains(&v) {
             return Err((
                 format!("{field}[{j}]"),
                 format!(
                     "{field}[{j}] = {} rad ({:.2}°) is beyond joint {}'s limits [{:.2}°, {:.2}°]",
-                    q[j],
-                    q[j].to_degrees(),
+                    v,
+                    v.to_degrees(),
                     j + 1,
                     lo.to_degrees(),
                     hi.to_degrees()

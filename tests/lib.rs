@@ -4,6 +4,8 @@
 //! decoded, MCAP logs read back), every bad-input case exits 2 with one snapshotted line and no
 //! outputs, and the default scene places the bottle as the thesis did.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod bad_input;
 mod common;
 mod runs;

@@ -38,10 +38,10 @@ where
             y1 = y1.max(y);
         }
     }
-    if !(t0 < t1) {
+    if t0.partial_cmp(&t1) != Some(std::cmp::Ordering::Less) {
         (t0, t1) = (0.0, 1.0);
     }
-    if !(y0 < y1) {
+    if y0.partial_cmp(&y1) != Some(std::cmp::Ordering::Less) {
         let c = if y0.is_finite() { y0 } else { 0.0 };
         (y0, y1) = (c - 1.0, c + 1.0);
     }
@@ -114,7 +114,7 @@ pub(crate) fn thin<T: Copy>(v: &[T], max: usize) -> Vec<T> {
     let stride = v.len().div_ceil(max);
     let mut out: Vec<T> = v.iter().step_by(stride).copied().collect();
     if let Some(last) = v.last()
-        && (v.len() - 1) % stride != 0
+        && !(v.len() - 1).is_multiple_of(stride)
     {
         out.push(*last);
     }
