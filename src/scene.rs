@@ -12,7 +12,7 @@
 //! assert_eq!(scene.queries.len(), 1);
 //!
 //! let err = Scene::from_str("[arm]\nlink_lengths_m = [0.5, -0.4]\n", "bad.toml".as_ref(), ".".as_ref()).unwrap_err();
-//! assert_eq!(err.to_string(), "bad.toml:2:1: arm.link_lengths_m[1] = -0.4 is out of range: must be positive");
+//! assert_eq!(err.to_string(), "bad.toml:2:24: arm.link_lengths_m[1] = -0.4 is out of range: must be positive");
 //! ```
 
 use std::path::{Path, PathBuf};
