@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use twolink_cspace::{CSpace, Checker};
-use twolink_ctrl::{Table, TorqueProfile, Trajectory};
+use twolink_ctrl::{TorqueProfile, Trajectory};
 use twolink_kin::{JointMetric, JointPos, Point2};
 use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
 
@@ -215,7 +215,7 @@ pub fn plan(
                         .map(|r| thin(&r.samples, 2000).iter().map(|x| x.tip_m).collect()),
                     goal_xy: s.goal_xy_m.map(|[x, y]| Point2::new(x, y)),
                 });
-                per_query_figs.push((k, table, torque, run));
+                per_query_figs.push((k, torque, run));
             }
         }
         marks.push(mark);
@@ -257,12 +257,12 @@ pub fn plan(
             options.svg,
         )?;
         progress.step("workspace.png");
-        for (k, table, torque, run) in &per_query_figs {
+        for (k, torque, run) in &per_query_figs {
             if let Some(run) = run {
                 figures::render(
                     &mut staging,
                     &format!("tracking_{k}"),
-                    &tracking_figure(*k, table, run),
+                    &tracking_figure(*k, plant_name(scene), run),
                     options.svg,
                 )?;
             }
@@ -447,9 +447,8 @@ fn simulate(scene: &Scene, staging: &mut Staging, k: usize, traj: &Trajectory) -
     Ok(run)
 }
 
-fn tracking_figure(k: usize, table: &Table, run: &Run) -> Panels {
+fn tracking_figure(k: usize, plant: &str, run: &Run) -> Panels {
     let s = thin(&run.samples, 2500);
-    let _ = table;
     let c_ref = RGBColor(31, 119, 180);
     let c_meas = RGBColor(214, 39, 40);
     let joint = |j: usize| Panel {
@@ -483,7 +482,7 @@ fn tracking_figure(k: usize, table: &Table, run: &Run) -> Panels {
             .collect(),
     };
     Panels {
-        title: format!("Query {k}: tracking ({} plant)", run_plant_label(run)),
+        title: format!("Query {k}: tracking on the {plant} plant"),
         panels: vec![
             joint(0),
             joint(1),
@@ -495,10 +494,6 @@ fn tracking_figure(k: usize, table: &Table, run: &Run) -> Panels {
         width: 1000,
         panel_height: 250,
     }
-}
-
-fn run_plant_label(run: &Run) -> &'static str {
-    if run.controlled == [true, true] { "both joints controlled" } else { "partly controlled" }
 }
 
 fn torque_figure(k: usize, torque: &TorqueProfile, run: Option<&Run>) -> Panels {
