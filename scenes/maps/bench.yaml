@@ -1,6 +1,6 @@
 image: bench.pgm
 resolution: 0.02
-origin: [-0.40, 0.25, 0.0]
+origin: [-0.40, 0.20, 0.0]
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196
