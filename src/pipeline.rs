@@ -71,7 +71,7 @@ pub fn plan(
 ) -> Result<Summary> {
     let t_total = Instant::now();
     let mut staging = Staging::new(out_dir)?;
-    let mut timing = Timing::default();
+    let mut timing = Timing { scene: scene.load_ms, ..Timing::default() };
 
     progress.start("cspace", None);
     let t = Instant::now();
@@ -304,7 +304,7 @@ pub fn plan(
         files,
     };
     summary.timing_ms.write += ms(t);
-    summary.timing_ms.total = ms(t_total);
+    summary.timing_ms.total = scene.load_ms + ms(t_total);
     let path = staging.path("summary.json");
     let w = staging.create("summary.json")?;
     serde_json::to_writer_pretty(w, &summary)

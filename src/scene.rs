@@ -107,6 +107,8 @@ pub struct Scene {
     pub plant: PlantParams,
     /// The queries, in file order.
     pub queries: Vec<Query>,
+    /// Wall time of reading, parsing and validating the scene, milliseconds.
+    pub load_ms: f64,
     source: SourceMap,
 }
 
@@ -119,10 +121,13 @@ impl Scene {
     /// anything invalid in it.
     pub fn from_toml(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
+        let t = std::time::Instant::now();
         let text =
             std::fs::read_to_string(path).map_err(|error| Error::Read { path: path.to_path_buf(), error })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Scene::from_str(&text, path, &base)
+        let mut scene = Scene::from_str(&text, path, &base)?;
+        scene.load_ms = t.elapsed().as_secs_f64() * 1e3;
+        Ok(scene)
     }
 
     /// Parses and validates scene text; `path` names it in errors, `base_dir` resolves relative
@@ -132,9 +137,12 @@ impl Scene {
     /// [`Error::Scene`] for anything invalid.
     #[allow(clippy::should_implement_trait)]
     pub fn from_str(text: &str, path: &Path, base_dir: &Path) -> Result<Scene> {
+        let t = std::time::Instant::now();
         let source = SourceMap::parse(path, text)?;
         let spec: SceneSpec = toml::from_str(text).map_err(|e| source.toml_error(&e))?;
-        Scene::validate(spec, source, path, base_dir)
+        let mut scene = Scene::validate(spec, source, path, base_dir)?;
+        scene.load_ms = t.elapsed().as_secs_f64() * 1e3;
+        Ok(scene)
     }
 
     /// The built-in default scene: the thesis' lab scenario around a taught bottle.
@@ -164,7 +172,10 @@ impl Scene {
         if let Some(m) = overrides.method {
             spec.search.method = m;
         }
-        Scene::validate(spec, self.source.clone(), &self.path, &self.base_dir)
+        let t = std::time::Instant::now();
+        let mut scene = Scene::validate(spec, self.source.clone(), &self.path, &self.base_dir)?;
+        scene.load_ms = self.load_ms + t.elapsed().as_secs_f64() * 1e3;
+        Ok(scene)
     }
 
     fn validate(spec: SceneSpec, source: SourceMap, path: &Path, base_dir: &Path) -> Result<Scene> {
@@ -242,6 +253,7 @@ impl Scene {
             output_gain,
             plant,
             queries,
+            load_ms: 0.0,
             source,
         })
     }

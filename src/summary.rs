@@ -144,7 +144,7 @@ pub struct RunSummary {
 /// `summary.json` `timing_ms`: wall time of each stage, milliseconds.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
-    /// Scene loading and validation.
+    /// Reading, parsing and validating the scene (before `plan` was called).
     pub scene: f64,
     /// The C-space build.
     pub cspace: f64,
