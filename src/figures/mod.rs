@@ -70,7 +70,7 @@ pub(crate) fn render(staging: &mut Staging, stem: &str, fig: &impl Figure, svg: 
     let mut enc = png::Encoder::new(&mut file, w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Fast);
+    enc.set_compression(png::Compression::Balanced);
     let mut writer = enc.write_header().map_err(|e| fail(&name, &e))?;
     writer.write_image_data(&buf).map_err(|e| fail(&name, &e))?;
     writer.finish().map_err(|e| fail(&name, &e))?;
