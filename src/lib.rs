@@ -6,4 +6,5 @@
 pub use twolink_cspace as cspace;
 pub use twolink_ctrl as ctrl;
 pub use twolink_kin as kin;
+pub use twolink_prm as prm;
 pub use twolink_sim as sim;

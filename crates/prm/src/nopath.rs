@@ -1,0 +1,248 @@
+//! Why a query found no path ([`NoPath`]): a typed reason whose `Display` is the one sentence a
+//! run summary's `reason` field carries.
+
+use std::fmt;
+
+use twolink_cspace::Contact;
+use twolink_kin::JointPos;
+
+use crate::spec::Cost;
+
+/// Which configuration of a query or of a given path a reason is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    /// The start.
+    Start,
+    /// The goal.
+    Goal,
+    /// Waypoint `k` of a given path (0 is the start).
+    Waypoint(usize),
+}
+
+impl fmt::Display for End {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            End::Start => f.write_str("start"),
+            End::Goal => f.write_str("goal"),
+            End::Waypoint(k) => write!(f, "waypoint {k}"),
+        }
+    }
+}
+
+/// Where a roadmap search lost the way although the C-space grid has a path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sparse {
+    /// No straight segment from the start to any of its `k` nearest nodes is free.
+    StartNotAttached {
+        /// The nodes tried.
+        k: usize,
+    },
+    /// No straight segment from the goal to any of its `k` nearest nodes is free.
+    GoalNotAttached {
+        /// The nodes tried.
+        k: usize,
+    },
+    /// Start and goal are attached to different components of the roadmap.
+    Disconnected,
+}
+
+impl fmt::Display for Sparse {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Sparse::StartNotAttached { k } => {
+                write!(
+                    f,
+                    "the start sees none of its {k} nearest roadmap nodes along a free straight segment"
+                )
+            }
+            Sparse::GoalNotAttached { k } => {
+                write!(f, "the goal sees none of its {k} nearest roadmap nodes along a free straight segment")
+            }
+            Sparse::Disconnected => {
+                f.write_str("start and goal attach to different components of the roadmap")
+            }
+        }
+    }
+}
+
+/// A path length by a cost, for messages: `joint length 2.345 rad`, `tip length 0.812 m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Length {
+    /// The cost it is measured by.
+    pub cost: Cost,
+    /// Radians (joint) or metres (tip).
+    pub value: f64,
+}
+
+impl fmt::Display for Length {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.cost {
+            Cost::Joint => write!(f, "joint length {:.3} rad", self.value),
+            Cost::Tip => write!(f, "tip length {:.3} m", self.value),
+        }
+    }
+}
+
+fn list(c: &[Contact]) -> String {
+    c.iter().map(ToString::to_string).collect::<Vec<_>>().join("; ")
+}
+
+fn near(c: &Option<Contact>) -> String {
+    match c {
+        Some(c) => format!(
+            ", {:.4} m from obstacles[{}] ({}{}), inside the grid's safety bound",
+            c.distance_m,
+            c.obstacle,
+            c.kind,
+            c.name.as_ref().map(|n| format!(" {n:?}")).unwrap_or_default()
+        ),
+        None => String::new(),
+    }
+}
+
+/// Why no path was returned. `Display` gives one lowercase sentence without a trailing period.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NoPath {
+    /// A configuration is NaN or beyond the joint limits.
+    #[error("{end} {q} is beyond the joint limits: q{} must lie in [{lo:.6}, {hi:.6}] rad", joint + 1)]
+    BeyondLimits {
+        /// Which configuration.
+        end: End,
+        /// The configuration.
+        q: JointPos,
+        /// 0 or 1: the first joint out of range.
+        joint: usize,
+        /// Its lower limit, radians.
+        lo: f64,
+        /// Its upper limit, radians.
+        hi: f64,
+    },
+    /// A configuration collides (exact geometry): which link hits which obstacle.
+    #[error("{end} {q} is in collision: {}", list(.contacts))]
+    InCollision {
+        /// Which configuration.
+        end: End,
+        /// The configuration.
+        q: JointPos,
+        /// Every contact, by obstacle (at least one).
+        contacts: Vec<Contact>,
+    },
+    /// A configuration is collision-free but its C-space cell is blocked: closer to an obstacle
+    /// than the certified grid's bound (or, on a centre-tested grid, its cell centre collides).
+    #[error("{end} {q} lies in a blocked cell of the C-space grid{}", near(.nearest))]
+    BlockedCell {
+        /// Which configuration.
+        end: End,
+        /// The configuration.
+        q: JointPos,
+        /// The nearest obstacle, if any.
+        nearest: Option<Contact>,
+    },
+    /// A segment of a given path is not free.
+    #[error(
+        "segment {index} from {from} to {to} is blocked near {at}: {}",
+        if contacts.is_empty() { format!("it crosses a blocked C-space cell{}", near(.nearest)) } else { list(.contacts) }
+    )]
+    SegmentBlocked {
+        /// The segment, from 0 (waypoint `index` to waypoint `index + 1`).
+        index: usize,
+        /// Its first end.
+        from: JointPos,
+        /// Its second end.
+        to: JointPos,
+        /// The first blocked configuration found along it.
+        at: JointPos,
+        /// What collides there (exact geometry); empty when only the grid cell is blocked.
+        contacts: Vec<Contact>,
+        /// The nearest obstacle at `at` when `contacts` is empty.
+        nearest: Option<Contact>,
+    },
+    /// The grid planner found no path: start and goal lie in different free regions of the
+    /// C-space grid, so no path exists at this resolution.
+    #[error(
+        "no path exists: start and goal lie in different free regions of the C-space grid (at {:.4}° resolution)",
+        resolution_rad.to_degrees()
+    )]
+    Separated {
+        /// The grid resolution, radians.
+        resolution_rad: f64,
+    },
+    /// The roadmap does not connect start and goal although the grid does.
+    #[error(
+        "the roadmap of {nodes} nodes is too sparse: {detail}, but the C-space grid has a path ({grid}); build the roadmap with more nodes (roadmap.nodes) or neighbours (roadmap.neighbors)"
+    )]
+    TooSparse {
+        /// Roadmap nodes.
+        nodes: usize,
+        /// Where it fails.
+        detail: Sparse,
+        /// The grid planner's optimum.
+        grid: Length,
+    },
+    /// The random walk failed although A* finds a path on the same roadmap.
+    #[error(
+        "the random walk found no path in {walks} walks of at most {steps} steps, though A* on the same roadmap finds one ({astar}); raise search.walks or search.walk_steps, or use search.method = \"astar\""
+    )]
+    WalkFailed {
+        /// Walks made (D).
+        walks: usize,
+        /// Steps per walk (W).
+        steps: usize,
+        /// A*'s path on the same roadmap.
+        astar: Length,
+    },
+    /// The roadmap was built for another scene than the C-space given to the query.
+    #[error("the roadmap was built for a different scene: {what}")]
+    WrongScene {
+        /// What differs.
+        what: String,
+    },
+    /// A given path has no waypoint.
+    #[error("the path has no waypoints")]
+    Empty,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use twolink_cspace::Part;
+
+    #[test]
+    fn sentences() {
+        let c = Contact {
+            part: Part::Link2,
+            obstacle: 1,
+            kind: "rect",
+            name: Some("shelf".into()),
+            distance_m: 0.0,
+        };
+        let r =
+            NoPath::InCollision { end: End::Start, q: JointPos::new(0.0, 1.0), contacts: vec![c.clone()] };
+        assert_eq!(
+            r.to_string(),
+            r#"start (0.000000, 1.000000) rad is in collision: link 2 hits obstacles[1] (rect "shelf")"#
+        );
+        let r = NoPath::BlockedCell {
+            end: End::Goal,
+            q: JointPos::new(0.0, 1.0),
+            nearest: Some(Contact { distance_m: 0.0123, ..c }),
+        };
+        assert_eq!(
+            r.to_string(),
+            r#"goal (0.000000, 1.000000) rad lies in a blocked cell of the C-space grid, 0.0123 m from obstacles[1] (rect "shelf"), inside the grid's safety bound"#
+        );
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians() };
+        assert_eq!(
+            r.to_string(),
+            "no path exists: start and goal lie in different free regions of the C-space grid (at 1.0000° resolution)"
+        );
+        let r = NoPath::TooSparse {
+            nodes: 50,
+            detail: Sparse::Disconnected,
+            grid: Length { cost: Cost::Joint, value: 2.5 },
+        };
+        assert!(r.to_string().starts_with("the roadmap of 50 nodes is too sparse: start and goal attach to different components of the roadmap, but the C-space grid has a path (joint length 2.500 rad)"));
+        assert_eq!(End::Waypoint(3).to_string(), "waypoint 3");
+    }
+}

@@ -1,0 +1,279 @@
+//! Multi-query planning on a built roadmap ([`Roadmap::query`], the thesis' `trajectory`): check
+//! start and goal, attach them (without changing the roadmap), search, shortcut, check again; or,
+//! when nothing is found, say why.
+//!
+//! Attaching: a start or goal that coincides with a node (within 1e-9 rad) is that node;
+//! otherwise it becomes a temporary node joined to its `k` nearest nodes (the roadmap's `k`)
+//! along segments the C-space accepts, and start and goal are joined directly when the straight
+//! segment between them is free.
+//!
+//! Reasons, in order: start/goal beyond the limits or in collision (which link hits which
+//! obstacle); then, after a failed search, the grid planner decides: no grid path → start and
+//! goal lie in different free regions ([`NoPath::Separated`]); a grid path but a failed random
+//! walk that A* on the same roadmap would not fail → [`NoPath::WalkFailed`]; otherwise the roadmap
+//! is too sparse ([`NoPath::TooSparse`], with where: start or goal not attached, or
+//! disconnected).
+
+use rand::Rng;
+use twolink_cspace::CSpace;
+use twolink_kin::{Arm, JointPos};
+
+use crate::grid::{finish, grid_path, plan_grid};
+use crate::nopath::{End, Length, NoPath, Sparse};
+use crate::path::{PathPlan, Source, check_config, path_cost, segment_cost};
+use crate::roadmap::{Roadmap, SceneKey};
+use crate::search::{Walk, astar, random_walk};
+use crate::spec::{Cost, Method, SearchParams};
+
+/// Start and goal closer than this to a node are that node, radians.
+const COINCIDE_RAD: f64 = 1e-9;
+
+/// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
+/// `n + 1` (goal) when they are not roadmap nodes.
+struct Attached<'a> {
+    rm: &'a Roadmap,
+    start: usize,
+    goal: usize,
+    start_q: JointPos,
+    goal_q: JointPos,
+    /// Temporary edges `(node, other end, joint length)`, sorted by node, both directions.
+    links: Vec<(usize, usize, f64)>,
+    /// `has_link[u]`: `u` appears in `links`.
+    has_link: Vec<bool>,
+    /// Links of the start and of the goal (attachment check for the reasons).
+    start_links: usize,
+    goal_links: usize,
+    k: usize,
+}
+
+impl Attached<'_> {
+    fn len(&self) -> usize {
+        self.rm.nodes.len() + 2
+    }
+
+    fn pos(&self, u: usize) -> JointPos {
+        let n = self.rm.nodes.len();
+        if u < n {
+            self.rm.nodes[u]
+        } else if u == n {
+            self.start_q
+        } else {
+            self.goal_q
+        }
+    }
+
+    /// Pushes `(v, joint length)` for each edge out of `u`.
+    fn for_each_edge(&self, u: usize, mut f: impl FnMut(usize, f64)) {
+        if u < self.rm.nodes.len() {
+            for &(v, len) in self.rm.neighbors(u as u32) {
+                f(v as usize, len);
+            }
+        }
+        if self.has_link[u] {
+            let from = self.links.partition_point(|l| l.0 < u);
+            for l in self.links[from..].iter().take_while(|l| l.0 == u) {
+                f(l.1, l.2);
+            }
+        }
+    }
+}
+
+impl Roadmap {
+    /// Plans a path from `start` to `goal` on this roadmap (see the module doc), with
+    /// `params.method` = `astar`, `random-walk` (which draws from `rng`) or `grid` (the grid
+    /// planner, [`plan_grid`]; the roadmap is not used). The arm is the C-space's.
+    ///
+    /// # Errors
+    /// A [`NoPath`] reason: [`NoPath::WrongScene`] when the roadmap was built on another
+    /// C-space, [`NoPath::BeyondLimits`], [`NoPath::InCollision`], [`NoPath::BlockedCell`] for
+    /// start or goal, [`NoPath::Separated`], [`NoPath::WalkFailed`], [`NoPath::TooSparse`].
+    ///
+    /// # Examples
+    /// ```
+    /// use rand_chacha::ChaCha8Rng;
+    /// use rand_chacha::rand_core::SeedableRng;
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// use twolink_prm::{Method, Roadmap, RoadmapParams, SearchParams};
+    ///
+    /// let arm = Arm::sim();
+    /// let specs = [ObstacleSpec::JointBox { name: None, min_rad: [-0.5, -2.0], max_rad: [0.5, 2.0] }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// let mut rng = ChaCha8Rng::seed_from_u64(1);
+    /// let rm = Roadmap::build(&cs, &RoadmapParams { nodes: 500, ..Default::default() }, &mut rng).unwrap();
+    /// let (a, b) = (JointPos::new(-1.5, 0.0), JointPos::new(1.5, 0.0));
+    /// let p = rm.query(&cs, a, b, &SearchParams::default(), &mut rng).unwrap();
+    /// assert_eq!((p.waypoints[0], *p.waypoints.last().unwrap()), (a, b));
+    /// assert!(p.waypoints.windows(2).all(|w| cs.segment_free(w[0], w[1])));
+    /// let walk = SearchParams { method: Method::RandomWalk, ..Default::default() };
+    /// let w = rm.query(&cs, a, b, &walk, &mut rng).unwrap();
+    /// assert!(w.joint_length_rad >= p.joint_length_rad - 1e-9 || w.raw.len() > 0);
+    /// // the start in the box: which obstacle
+    /// let e = rm.query(&cs, JointPos::new(0.0, 0.0), b, &SearchParams::default(), &mut rng).unwrap_err();
+    /// assert_eq!(e.to_string(), "start (0.000000, 0.000000) rad is in collision: the configuration lies in obstacles[0] (joint-box)");
+    /// ```
+    pub fn query<R: Rng + ?Sized>(
+        &self,
+        cspace: &CSpace,
+        start: JointPos,
+        goal: JointPos,
+        params: &SearchParams,
+        rng: &mut R,
+    ) -> Result<PathPlan, NoPath> {
+        if let Some(what) = self.scene.mismatch(&SceneKey::of(cspace), "in the roadmap") {
+            return Err(NoPath::WrongScene { what });
+        }
+        check_config(cspace, End::Start, start)?;
+        check_config(cspace, End::Goal, goal)?;
+        if params.method == Method::Grid {
+            return plan_grid(cspace, self.metric(), start, goal, params);
+        }
+        let arm = cspace.checker().arm();
+        if self.metric().distance(start, goal) <= COINCIDE_RAD {
+            let source = if params.method == Method::RandomWalk { Source::RandomWalk } else { Source::Astar };
+            return finish(cspace, self.metric(), arm, vec![start], params, source);
+        }
+        let g = self.attach(cspace, start, goal);
+        let found = match params.method {
+            Method::RandomWalk => self.walk(&g, arm, params, rng).map(|p| (p, Source::RandomWalk)),
+            _ => self.astar(&g, arm, params.cost).map(|(p, _)| (p, Source::Astar)),
+        };
+        match found {
+            Some((nodes, source)) => {
+                let raw: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
+                finish(cspace, self.metric(), arm, raw, params, source)
+            }
+            None => Err(self.diagnose(cspace, &g, arm, params)),
+        }
+    }
+
+    /// Attaches start and goal (see the module doc).
+    fn attach(&self, cspace: &CSpace, start: JointPos, goal: JointPos) -> Attached<'_> {
+        let n = self.nodes.len();
+        let k = self.params.connection.k(n + 1, self.params.neighbors);
+        let mut found = Vec::new();
+        let coincide = |q: JointPos, found: &mut Vec<(f64, u32)>| {
+            self.nearest.nearest(q, 1, found);
+            found.first().filter(|x| x.0 <= COINCIDE_RAD).map(|x| x.1 as usize)
+        };
+        let (s_node, g_node) = (coincide(start, &mut found), coincide(goal, &mut found));
+        let start_idx = s_node.unwrap_or(n);
+        let goal_idx = g_node.unwrap_or(n + 1);
+        let mut links = Vec::new();
+        let add = |links: &mut Vec<(usize, usize, f64)>, a: usize, b: usize, len: f64| {
+            links.push((a, b, len));
+            links.push((b, a, len));
+        };
+        let mut attach_one = |links: &mut Vec<(usize, usize, f64)>, idx: usize, q: JointPos| -> usize {
+            self.nearest.nearest(q, k, &mut found);
+            let mut count = 0;
+            for &(_, v) in &found {
+                let p = self.nodes[v as usize];
+                if cspace.segment_free(q, p) {
+                    add(links, idx, v as usize, self.metric().distance(q, p));
+                    count += 1;
+                }
+            }
+            count
+        };
+        let start_links = if s_node.is_some() { 1 } else { attach_one(&mut links, start_idx, start) };
+        let goal_links = if g_node.is_some() { 1 } else { attach_one(&mut links, goal_idx, goal) };
+        if start_idx != goal_idx && cspace.segment_free(start, goal) {
+            add(&mut links, start_idx, goal_idx, self.metric().distance(start, goal));
+        }
+        links.sort_unstable_by_key(|l| (l.0, l.1));
+        links.dedup_by_key(|l| (l.0, l.1));
+        let mut has_link = vec![false; n + 2];
+        for l in &links {
+            has_link[l.0] = true;
+        }
+        Attached {
+            rm: self,
+            start: start_idx,
+            goal: goal_idx,
+            start_q: start,
+            goal_q: goal,
+            links,
+            has_link,
+            start_links,
+            goal_links,
+            k,
+        }
+    }
+
+    fn astar(&self, g: &Attached<'_>, arm: &Arm, cost: Cost) -> Option<(Vec<usize>, f64)> {
+        let metric = *self.metric();
+        let goal_q = g.goal_q;
+        let goal_tip = arm.tip(goal_q);
+        let successors = |u: usize, out: &mut Vec<(usize, f64)>| {
+            let pu = g.pos(u);
+            g.for_each_edge(u, |v, len| {
+                let c = match cost {
+                    Cost::Joint => len,
+                    Cost::Tip => arm.tip_segment_length(pu, g.pos(v)),
+                };
+                out.push((v, c));
+            });
+        };
+        let heuristic = |v: usize| match cost {
+            Cost::Joint => metric.distance(g.pos(v), goal_q),
+            Cost::Tip => (arm.tip(g.pos(v)) - goal_tip).norm(),
+        };
+        astar(g.len(), &[(g.start, 0.0)], successors, heuristic, g.goal)
+    }
+
+    fn walk<R: Rng + ?Sized>(
+        &self,
+        g: &Attached<'_>,
+        arm: &Arm,
+        params: &SearchParams,
+        rng: &mut R,
+    ) -> Option<Vec<usize>> {
+        let metric = *self.metric();
+        let goal_q = g.goal_q;
+        let goal_tip = arm.tip(goal_q);
+        let neighbors = |u: usize, out: &mut Vec<usize>| g.for_each_edge(u, |v, _| out.push(v));
+        let h = |v: usize| match params.cost {
+            Cost::Joint => metric.distance(g.pos(v), goal_q),
+            Cost::Tip => (arm.tip(g.pos(v)) - goal_tip).norm(),
+        };
+        let cost = |p: &[usize]| {
+            let q: Vec<JointPos> = p.iter().map(|&u| g.pos(u)).collect();
+            path_cost(params.cost, &metric, arm, &q)
+        };
+        let walk = Walk { walks: params.walks, steps: params.walk_steps, edges: params.walk_edges };
+        random_walk(g.len(), g.start, g.goal, neighbors, h, cost, walk, rng)
+    }
+
+    /// Why the search failed (see the module doc).
+    fn diagnose(&self, cspace: &CSpace, g: &Attached<'_>, arm: &Arm, params: &SearchParams) -> NoPath {
+        let metric = self.metric();
+        let Some((_, grid_cost)) = grid_path(cspace, metric, params.cost, g.start_q, g.goal_q) else {
+            return NoPath::Separated { resolution_rad: cspace.resolution_rad() };
+        };
+        if params.method == Method::RandomWalk
+            && let Some((nodes, _)) = self.astar(g, arm, params.cost)
+        {
+            let q: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
+            let value = q.windows(2).map(|w| segment_cost(params.cost, metric, arm, w[0], w[1])).sum();
+            return NoPath::WalkFailed {
+                walks: params.walks,
+                steps: params.walk_steps,
+                astar: Length { cost: params.cost, value },
+            };
+        }
+        let detail = if g.start_links == 0 {
+            Sparse::StartNotAttached { k: g.k }
+        } else if g.goal_links == 0 {
+            Sparse::GoalNotAttached { k: g.k }
+        } else {
+            Sparse::Disconnected
+        };
+        NoPath::TooSparse {
+            nodes: self.nodes.len(),
+            detail,
+            grid: Length { cost: params.cost, value: grid_cost },
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! Path shortening, deterministic, every new segment checked by [`CSpace::segment_free`]:
+//!
+//! 1. **Greedy farthest visible.** From waypoint `i`, the farthest later waypoint `j` whose
+//!    straight segment from `i` is free and costs no more than the sub-path `i..j` replaces that
+//!    sub-path; continue from `j`.
+//! 2. **Corner cutting.** At each interior waypoint `v` between `a` and `b`, try the points
+//!    `a' = v + t(a − v)`, `b' = v + t(b − v)` for `t = ½, ¼, ⅛, 1/16`: if `a'–b'` is free (and
+//!    `a–a'`, `b'–b`, checked again) and `a, a', b', b` is cheaper than `a, v, b`, the corner `v`
+//!    becomes the two points `a', b'`. Two passes, then step 1 again.
+//!
+//! The result never costs more than the input (each accepted change lowers the cost).
+
+use twolink_cspace::CSpace;
+use twolink_kin::{JointPos, interpolate};
+
+/// Relative slack when comparing costs (quadrature noise of the tip length).
+const SLACK: f64 = 1e-12;
+
+/// Shortens `path` (at least one waypoint) with the two steps of the module doc; `cost(a, b)` is
+/// the cost of one straight segment.
+pub(crate) fn shortcut(
+    cspace: &CSpace,
+    path: &[JointPos],
+    cost: impl Fn(JointPos, JointPos) -> f64,
+) -> Vec<JointPos> {
+    let mut p = farthest_visible(cspace, path, &cost);
+    for _ in 0..2 {
+        let before = p.len();
+        p = cut_corners(cspace, &p, &cost);
+        if p.len() == before {
+            break;
+        }
+    }
+    farthest_visible(cspace, &p, &cost)
+}
+
+fn farthest_visible(
+    cspace: &CSpace,
+    path: &[JointPos],
+    cost: &impl Fn(JointPos, JointPos) -> f64,
+) -> Vec<JointPos> {
+    let n = path.len();
+    if n <= 2 {
+        return path.to_vec();
+    }
+    let mut prefix = Vec::with_capacity(n);
+    prefix.push(0.0);
+    for w in path.windows(2) {
+        let last = prefix[prefix.len() - 1];
+        prefix.push(last + cost(w[0], w[1]));
+    }
+    let mut out = vec![path[0]];
+    let mut i = 0;
+    while i < n - 1 {
+        let mut j = n - 1;
+        while j > i + 1 {
+            let sub = prefix[j] - prefix[i];
+            if cost(path[i], path[j]) <= sub * (1.0 + SLACK) && cspace.segment_free(path[i], path[j]) {
+                break;
+            }
+            j -= 1;
+        }
+        out.push(path[j]);
+        i = j;
+    }
+    out
+}
+
+fn cut_corners(
+    cspace: &CSpace,
+    path: &[JointPos],
+    cost: &impl Fn(JointPos, JointPos) -> f64,
+) -> Vec<JointPos> {
+    if path.len() <= 2 {
+        return path.to_vec();
+    }
+    let mut out = vec![path[0]];
+    for k in 1..path.len() - 1 {
+        // the corner's predecessor is the last point kept (possibly a cut point)
+        let a = out[out.len() - 1];
+        let (v, b) = (path[k], path[k + 1]);
+        let old = cost(a, v) + cost(v, b);
+        let mut cut = None;
+        for t in [0.5, 0.25, 0.125, 0.0625] {
+            let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
+            let new = cost(a, a2) + cost(a2, b2) + cost(b2, b);
+            if new < old * (1.0 - SLACK)
+                && cspace.segment_free(a2, b2)
+                && cspace.segment_free(a, a2)
+                && cspace.segment_free(b2, b)
+            {
+                cut = Some((a2, b2));
+                break;
+            }
+        }
+        match cut {
+            Some((a2, b2)) => {
+                out.push(a2);
+                out.push(b2);
+            }
+            None => out.push(v),
+        }
+    }
+    out.push(path[path.len() - 1]);
+    out
+}
