@@ -27,7 +27,7 @@
 //! use twolink_prm::{Roadmap, RoadmapSpec, SearchSpec};
 //!
 //! let arm = Arm::sim();
-//! let specs = [ObstacleSpec::Circle { name: Some("bottle".into()), center_m: [0.45, 0.10], radius_m: 0.04 }];
+//! let specs = [ObstacleSpec::Circle { name: Some("bottle".into()), center_m: [0.70, 0.10], radius_m: 0.04 }];
 //! let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
 //! let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
 //!
@@ -37,12 +37,12 @@
 //! assert_eq!(roadmap.stats().nodes, 400);
 //!
 //! let search = SearchSpec::default().params().unwrap(); // A*, joint cost, shortcut
-//! let (start, goal) = (JointPos::new(-0.5, 0.0), JointPos::new(0.8, 0.3));
+//! let (start, goal) = (JointPos::new(-0.3, 0.0), JointPos::new(0.6, 0.0));
 //! let plan = roadmap.query(&cs, start, goal, &search, &mut rng).unwrap();
 //! assert_eq!(plan.waypoints[0], start);
 //! assert_eq!(*plan.waypoints.last().unwrap(), goal);
 //! assert!(plan.waypoints.windows(2).all(|w| cs.segment_free(w[0], w[1])));
-//! // the bottle is in the way of the straight segment
+//! // the bottle is in the way of the straight segment: link 2 folds to pass it
 //! assert!(!cs.segment_free(start, goal) && plan.segments() >= 2);
 //! ```
 #![warn(missing_docs)]

@@ -74,10 +74,10 @@ impl PathPlan {
     /// let specs = [ObstacleSpec::JointBox { name: None, min_rad: [-0.5, -0.5], max_rad: [0.5, 0.5] }];
     /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
     /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
-    /// let around = vec![JointPos::new(-1.0, 0.0), JointPos::new(0.0, 1.0), JointPos::new(1.0, 0.0)];
+    /// let around = vec![JointPos::new(-1.0, 0.0), JointPos::new(0.0, 1.2), JointPos::new(1.0, 0.0)];
     /// let p = PathPlan::check(&cs, around).unwrap();
     /// assert_eq!((p.segments(), p.source), (2, Source::Given));
-    /// assert!((p.joint_length_rad - 2.0 * 2f64.sqrt()).abs() < 1e-12);
+    /// assert!((p.joint_length_rad - 2.0 * 2.44f64.sqrt()).abs() < 1e-12);
     /// let through = vec![JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0)];
     /// let e = PathPlan::check(&cs, through).unwrap_err();
     /// assert!(matches!(e, NoPath::SegmentBlocked { index: 0, .. }));
@@ -153,19 +153,19 @@ pub(crate) fn check_segments(cspace: &CSpace, waypoints: &[JointPos]) -> Result<
     Ok(())
 }
 
-/// Finds the first blocked configuration along a segment the grid rejects, and what is there.
+/// Finds where a segment the grid rejects is blocked and what is there: the first sample (steps
+/// of at most Δ/8) that collides by the exact geometry, else the first in a blocked cell.
 fn blocked_segment(cspace: &CSpace, index: usize, from: JointPos, to: JointPos) -> NoPath {
     let d = to - from;
     let span = d.q1.abs().max(d.q2.abs());
     let steps = ((span / (cspace.resolution_rad() / 8.0)).ceil() as usize).max(1);
-    let at = (0..=steps)
-        .map(|s| interpolate(from, to, s as f64 / steps as f64))
-        .find(|&q| !cspace.is_free(q))
-        // only a corner of a blocked cell is touched: report the middle
-        .unwrap_or_else(|| interpolate(from, to, 0.5));
-    let contacts = cspace.explain(at);
-    let nearest = if contacts.is_empty() { cspace.checker().nearest(at) } else { None };
-    NoPath::SegmentBlocked { index, from, to, at, contacts, nearest }
+    let samples = || (0..=steps).map(|s| interpolate(from, to, s as f64 / steps as f64));
+    if let Some((at, contacts)) = samples().map(|q| (q, cspace.explain(q))).find(|(_, c)| !c.is_empty()) {
+        return NoPath::SegmentBlocked { index, from, to, at, contacts, nearest: None };
+    }
+    // only within the grid's safety bound, or only a corner of a blocked cell is touched
+    let at = samples().find(|&q| !cspace.is_free(q)).unwrap_or_else(|| interpolate(from, to, 0.5));
+    NoPath::SegmentBlocked { index, from, to, at, contacts: Vec::new(), nearest: cspace.checker().nearest(at) }
 }
 
 /// The cost of one straight segment.

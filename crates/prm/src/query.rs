@@ -151,7 +151,7 @@ impl Roadmap {
     /// Attaches start and goal (see the module doc).
     fn attach(&self, cspace: &CSpace, start: JointPos, goal: JointPos) -> Attached<'_> {
         let n = self.nodes.len();
-        let k = self.params.connection.k(n + 1, self.params.neighbors);
+        let k = self.params.connection.k(n + 1, self.params.neighbors).min(n);
         let mut found = Vec::new();
         let coincide = |q: JointPos, found: &mut Vec<(f64, u32)>| {
             self.nearest.nearest(q, 1, found);
