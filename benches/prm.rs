@@ -1,1 +1,72 @@
-fn main() {}
+//! Roadmap build and queries on the committed bench scene `scenes/clutter.toml` (the `sim` arm,
+//! 10 circles + 5 rotated rectangles, C-space at 1°, 351 × 351): the roadmap build (1000 nodes,
+//! K = 15, thesis semantics), an A* + shortcut query, a random-walk query (+ shortcut) and the
+//! grid planner, on the scene's first query. Single-threaded, fixed seeds.
+//! `cargo bench --bench prm`.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use twolink::cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+use twolink::kin::{Arm, JointPos};
+use twolink::prm::{Method, Roadmap, RoadmapParams, RoadmapSpec, SearchParams, plan_grid};
+
+fn scene() -> (CSpace, JointPos, JointPos) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/clutter.toml");
+    let text = std::fs::read_to_string(&path).expect("scenes/clutter.toml");
+    let table: toml::Table = toml::from_str(&text).expect("scene TOML");
+    let specs: Vec<ObstacleSpec> = table["obstacles"].clone().try_into().expect("obstacles");
+    let query = &table["queries"].as_array().expect("queries")[0];
+    let q = |key: &str| {
+        let v: [f64; 2] = query[key].clone().try_into().expect("[q1, q2]");
+        JointPos::from(v)
+    };
+    let arm = Arm::sim();
+    let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).expect("valid obstacles");
+    let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).expect("C-space");
+    (cs, q("start_rad"), q("goal_rad"))
+}
+
+fn bench(c: &mut Criterion) {
+    let (cs, start, goal) = scene();
+    // the seeded ChaCha8 generator, as a scene's `[roadmap] seed` gives it
+    let seeded = |seed| RoadmapSpec { seed, ..RoadmapSpec::default() }.rng();
+    let params = RoadmapParams::default(); // 1000 nodes, K = 15
+    c.bench_function("prm/build_1000_k15", |b| {
+        b.iter(|| Roadmap::build(black_box(&cs), &params, &mut seeded(1)).expect("roadmap"))
+    });
+    let rm = Roadmap::build(&cs, &params, &mut seeded(1)).expect("roadmap");
+    let astar = SearchParams::default(); // A*, joint cost, shortcut
+    let walk = SearchParams { method: Method::RandomWalk, ..Default::default() };
+    let mut rng = seeded(1);
+    let p = rm.query(&cs, start, goal, &astar, &mut rng).expect("A* path");
+    let w = rm.query(&cs, start, goal, &walk, &mut rng).expect("walk path");
+    let g = plan_grid(&cs, rm.metric(), start, goal, &SearchParams { shortcut: false, ..Default::default() })
+        .expect("grid path");
+    eprintln!(
+        "query {start} → {goal}: A*+shortcut {} segments {:.3} rad; walk+shortcut {} segments {:.3} rad; grid optimum {:.3} rad",
+        p.segments(),
+        p.joint_length_rad,
+        w.segments(),
+        w.joint_length_rad,
+        g.joint_length_rad
+    );
+    c.bench_function("prm/query_astar_shortcut", |b| {
+        b.iter(|| rm.query(black_box(&cs), start, goal, &astar, &mut rng).expect("path"))
+    });
+    c.bench_function("prm/query_astar_no_shortcut", |b| {
+        let raw = SearchParams { shortcut: false, ..astar };
+        b.iter(|| rm.query(black_box(&cs), start, goal, &raw, &mut rng).expect("path"))
+    });
+    c.bench_function("prm/query_random_walk_shortcut", |b| {
+        b.iter(|| rm.query(black_box(&cs), start, goal, &walk, &mut seeded(1)).expect("path"))
+    });
+    let grid = SearchParams { method: Method::Grid, shortcut: false, ..Default::default() };
+    c.bench_function("prm/grid_planner", |b| {
+        b.iter(|| plan_grid(black_box(&cs), rm.metric(), start, goal, &grid).expect("path"))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -198,6 +198,6 @@ impl Roadmap {
                 ));
             }
         }
-        Ok(Roadmap::assemble(here, params, file.nodes, nodes, file.edges, file.draws))
+        Ok(Roadmap::assemble(here, params, file.nodes, nodes, file.edges, file.draws, None))
     }
 }

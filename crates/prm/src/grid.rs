@@ -207,7 +207,7 @@ fn merge_runs(nodes: &[usize], n2: usize, path: Vec<JointPos>) -> Vec<JointPos> 
     let cell = |k: usize| nodes[k - 1]; // path index k ∈ 1..m-1 ↔ nodes[k-1]
     let mut out = Vec::with_capacity(m);
     out.push(path[0]);
-    for k in 1..m - 1 {
+    for (k, &q) in path.iter().enumerate().take(m - 1).skip(1) {
         let interior = k >= 2 && k + 2 < m && {
             let (a, b, c) = (cell(k - 1) as i64, cell(k) as i64, cell(k + 1) as i64);
             let step =
@@ -215,7 +215,7 @@ fn merge_runs(nodes: &[usize], n2: usize, path: Vec<JointPos>) -> Vec<JointPos> 
             step(a, b) == step(b, c)
         };
         if !interior {
-            out.push(path[k]);
+            out.push(q);
         }
     }
     out.push(path[m - 1]);

@@ -87,7 +87,7 @@ fn list(c: &[Contact]) -> String {
     c.iter().map(ToString::to_string).collect::<Vec<_>>().join("; ")
 }
 
-fn near(c: &Option<Contact>) -> String {
+fn near(c: &Option<Box<Contact>>) -> String {
     match c {
         Some(c) => format!(
             ", {:.4} m from obstacles[{}] ({}{}), inside the grid's safety bound",
@@ -137,7 +137,7 @@ pub enum NoPath {
         /// The configuration.
         q: JointPos,
         /// The nearest obstacle, if any.
-        nearest: Option<Contact>,
+        nearest: Option<Box<Contact>>,
     },
     /// A segment of a given path is not free.
     #[error(
@@ -156,7 +156,7 @@ pub enum NoPath {
         /// What collides there (exact geometry); empty when only the grid cell is blocked.
         contacts: Vec<Contact>,
         /// The nearest obstacle at `at` when `contacts` is empty.
-        nearest: Option<Contact>,
+        nearest: Option<Box<Contact>>,
     },
     /// The grid planner found no path: start and goal lie in different free regions of the
     /// C-space grid, so no path exists at this resolution.
@@ -226,7 +226,7 @@ mod tests {
         let r = NoPath::BlockedCell {
             end: End::Goal,
             q: JointPos::new(0.0, 1.0),
-            nearest: Some(Contact { distance_m: 0.0123, ..c }),
+            nearest: Some(Box::new(Contact { distance_m: 0.0123, ..c })),
         };
         assert_eq!(
             r.to_string(),

@@ -121,7 +121,7 @@ pub(crate) fn check_config(cspace: &CSpace, end: End, q: JointPos) -> Result<(),
         return Err(NoPath::InCollision { end, q, contacts });
     }
     if !cspace.is_free(q) {
-        return Err(NoPath::BlockedCell { end, q, nearest: cspace.checker().nearest(q) });
+        return Err(NoPath::BlockedCell { end, q, nearest: cspace.checker().nearest(q).map(Box::new) });
     }
     Ok(())
 }
@@ -165,7 +165,14 @@ fn blocked_segment(cspace: &CSpace, index: usize, from: JointPos, to: JointPos) 
     }
     // only within the grid's safety bound, or only a corner of a blocked cell is touched
     let at = samples().find(|&q| !cspace.is_free(q)).unwrap_or_else(|| interpolate(from, to, 0.5));
-    NoPath::SegmentBlocked { index, from, to, at, contacts: Vec::new(), nearest: cspace.checker().nearest(at) }
+    NoPath::SegmentBlocked {
+        index,
+        from,
+        to,
+        at,
+        contacts: Vec::new(),
+        nearest: cspace.checker().nearest(at).map(Box::new),
+    }
 }
 
 /// The cost of one straight segment.

@@ -177,11 +177,12 @@ impl Roadmap {
             nodes.push(q);
             nearest.push(q);
         }
-        Ok(Roadmap::assemble(SceneKey::of(cspace), *params, cells, nodes, edges, draws))
+        Ok(Roadmap::assemble(SceneKey::of(cspace), *params, cells, nodes, edges, draws, Some(nearest)))
     }
 
-    /// Puts the parts together: sorts the edges, builds the adjacency, the final k-d tree and
-    /// the statistics. `edges` must be valid node pairs without self-loops or duplicates.
+    /// Puts the parts together: sorts the edges, builds the adjacency, the k-d tree (unless the
+    /// build's, over the same nodes, is given) and the statistics. `edges` must be valid node
+    /// pairs without self-loops or duplicates.
     pub(crate) fn assemble(
         scene: SceneKey,
         params: RoadmapParams,
@@ -189,14 +190,34 @@ impl Roadmap {
         nodes: Vec<JointPos>,
         mut edges: Vec<[u32; 2]>,
         draws: u64,
+        nearest: Option<Nearest>,
     ) -> Roadmap {
         for e in &mut edges {
             if e[0] > e[1] {
                 e.swap(0, 1);
             }
         }
-        edges.sort_unstable();
         let n = nodes.len();
+        if !edges.is_sorted() {
+            // a stable counting sort by the first node: the build makes its edges in order of
+            // the second node, so this sorts them by (a, b) in O(edges); sort otherwise
+            let mut start = vec![0usize; n + 1];
+            for &[a, _] in &edges {
+                start[a as usize + 1] += 1;
+            }
+            for u in 0..n {
+                start[u + 1] += start[u];
+            }
+            let mut sorted = vec![[0u32; 2]; edges.len()];
+            for &e in &edges {
+                sorted[start[e[0] as usize]] = e;
+                start[e[0] as usize] += 1;
+            }
+            edges = sorted;
+            if !edges.is_sorted() {
+                edges.sort_unstable();
+            }
+        }
         let mut degree = vec![0u32; n + 1];
         for &[a, b] in &edges {
             degree[a as usize + 1] += 1;
@@ -208,19 +229,19 @@ impl Roadmap {
         }
         let mut fill: Vec<u32> = offsets[..n].to_vec();
         let mut adj = vec![(0u32, 0.0); edges.len() * 2];
-        // edges sorted by (a, b): each node's list comes out sorted by neighbour index
-        for &[a, b] in &edges {
-            let len = params.metric.distance(nodes[a as usize], nodes[b as usize]);
-            adj[fill[a as usize] as usize] = (b, len);
-            fill[a as usize] += 1;
-        }
-        for &[a, b] in &edges {
-            let len = params.metric.distance(nodes[a as usize], nodes[b as usize]);
-            adj[fill[b as usize] as usize] = (a, len);
+        // the lower neighbours first, then the higher ones: every list sorted by index
+        let lengths: Vec<f64> = edges
+            .iter()
+            .map(|&[a, b]| params.metric.distance(nodes[a as usize], nodes[b as usize]))
+            .collect();
+        // edges sorted by (a, b) give each b its lower neighbours a in ascending order
+        for (e, &[a, b]) in edges.iter().enumerate() {
+            adj[fill[b as usize] as usize] = (a, lengths[e]);
             fill[b as usize] += 1;
         }
-        for u in 0..n {
-            adj[offsets[u] as usize..offsets[u + 1] as usize].sort_unstable_by_key(|x| x.0);
+        for (e, &[a, b]) in edges.iter().enumerate() {
+            adj[fill[a as usize] as usize] = (b, lengths[e]);
+            fill[a as usize] += 1;
         }
         let (components, largest_component) = components(n, &edges);
         let isolated = (0..n).filter(|&u| offsets[u] == offsets[u + 1]).count();
@@ -233,7 +254,7 @@ impl Roadmap {
             isolated,
             draws,
         };
-        let nearest = Nearest::from_points(params.metric, &nodes);
+        let nearest = nearest.unwrap_or_else(|| Nearest::from_points(params.metric, &nodes));
         Roadmap { scene, params, cells, nodes, edges, offsets, adj, nearest, stats }
     }
 

@@ -2,6 +2,7 @@
 //! densely by the exact geometry over random scenes; A* against the random walk and the grid
 //! optimum; the build's semantics against brute-force nearest neighbours; the no-path reasons;
 //! save/load and corrupt files; the thesis test of SPEC §5.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
 
@@ -12,8 +13,8 @@ use rand_chacha::ChaCha8Rng;
 use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles, Part};
 use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
 use twolink_prm::{
-    Connection, Cost, End, Error, Method, NoPath, PathPlan, Roadmap, RoadmapParams, RoadmapSpec, SearchParams,
-    Source, Sparse, plan_grid,
+    Connection, Cost, End, Error, Method, NoPath, PathPlan, Roadmap, RoadmapParams, RoadmapSpec,
+    SearchParams, Source, Sparse, plan_grid,
 };
 
 fn cspace(arm: &Arm, specs: &[ObstacleSpec], resolution_deg: f64) -> CSpace {
@@ -69,16 +70,25 @@ fn scene() -> impl Strategy<Value = Vec<ObstacleSpec>> {
         center_m: [r * a.cos(), r * a.sin()],
         radius_m: rad,
     });
-    let rect =
-        (0.3f64..0.85, -3.1f64..3.1, 0.03f64..0.15, 0.02f64..0.06, 0.0f64..180.0).prop_map(|(r, a, w, h, ang)| {
-            ObstacleSpec::Rect { name: None, center_m: [r * a.cos(), r * a.sin()], size_m: [w, h], angle_deg: ang }
-        });
-    let joint = (-2.5f64..2.5, -2.5f64..2.5, 0.1f64..0.8)
-        .prop_map(|(a, b, s)| ObstacleSpec::JointBox { name: None, min_rad: [a, b], max_rad: [a + s, b + s] });
-    (prop::collection::vec(prop_oneof![circle, rect], 1..=5), prop::option::of(joint)).prop_map(|(mut v, j)| {
-        v.extend(j);
-        v
-    })
+    let rect = (0.3f64..0.85, -3.1f64..3.1, 0.03f64..0.15, 0.02f64..0.06, 0.0f64..180.0).prop_map(
+        |(r, a, w, h, ang)| ObstacleSpec::Rect {
+            name: None,
+            center_m: [r * a.cos(), r * a.sin()],
+            size_m: [w, h],
+            angle_deg: ang,
+        },
+    );
+    let joint = (-2.5f64..2.5, -2.5f64..2.5, 0.1f64..0.8).prop_map(|(a, b, s)| ObstacleSpec::JointBox {
+        name: None,
+        min_rad: [a, b],
+        max_rad: [a + s, b + s],
+    });
+    (prop::collection::vec(prop_oneof![circle, rect], 1..=5), prop::option::of(joint)).prop_map(
+        |(mut v, j)| {
+            v.extend(j);
+            v
+        },
+    )
 }
 
 proptest! {
@@ -272,15 +282,22 @@ fn a_nearly_full_cspace_ends_with_a_partial_roadmap() {
     let full = cspace(&arm, &[jbox([-lim, -lim], [lim, lim])], 2.0);
     let rm = roadmap(&full, 100, 1);
     assert_eq!(rm.stats().nodes, 0);
-    let e = rm.query(&full, JointPos::ZERO, JointPos::new(1.0, 1.0), &SearchParams::default(), &mut ChaCha8Rng::seed_from_u64(1));
+    let e = rm.query(
+        &full,
+        JointPos::ZERO,
+        JointPos::new(1.0, 1.0),
+        &SearchParams::default(),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    );
     assert!(matches!(e, Err(NoPath::InCollision { end: End::Start, .. })));
 }
 
 #[test]
 fn scene_tables_parse_and_validate() {
-    let spec: RoadmapSpec =
-        toml::from_str("nodes = 200\nneighbors = 9\nseed = 4\nconnection = \"prm-star\"\njoint_weights = [1.0, 0.5]")
-            .unwrap();
+    let spec: RoadmapSpec = toml::from_str(
+        "nodes = 200\nneighbors = 9\nseed = 4\nconnection = \"prm-star\"\njoint_weights = [1.0, 0.5]",
+    )
+    .unwrap();
     let p = spec.params().unwrap();
     assert_eq!((p.nodes, p.neighbors, p.connection), (200, 9, Connection::PrmStar));
     assert_eq!(p.metric.weights(), [1.0, 0.5]);
@@ -318,7 +335,10 @@ fn start_and_goal_checks_say_what_collides() {
         }
         other => panic!("{other}"),
     }
-    assert_eq!(e.to_string(), r#"start (0.000000, 0.000000) rad is in collision: link 2 hits obstacles[0] (circle "bottle")"#);
+    assert_eq!(
+        e.to_string(),
+        r#"start (0.000000, 0.000000) rad is in collision: link 2 hits obstacles[0] (circle "bottle")"#
+    );
     let e = rm.query(&cs, JointPos::new(2.0, 1.0), JointPos::new(3.1, 0.0), &p, &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::BeyondLimits { end: End::Goal, joint: 0, .. }), "{e}");
     let e = rm.query(&cs, JointPos::new(f64::NAN, 0.0), JointPos::new(1.0, 0.0), &p, &mut rng).unwrap_err();
@@ -330,7 +350,10 @@ fn start_and_goal_checks_say_what_collides() {
         .unwrap();
     let e = rm.query(&cs, near, JointPos::new(2.0, 1.0), &p, &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::BlockedCell { end: End::Start, .. }), "{e}");
-    assert!(e.to_string().contains(r#"from obstacles[0] (circle "bottle"), inside the grid's safety bound"#), "{e}");
+    assert!(
+        e.to_string().contains(r#"from obstacles[0] (circle "bottle"), inside the grid's safety bound"#),
+        "{e}"
+    );
 }
 
 #[test]
@@ -444,7 +467,8 @@ fn tip_cost_minimises_the_tip_path() {
     let walk = q(Cost::Tip, Method::RandomWalk);
     assert!(tip.tip_length_m <= walk.tip_length_m + 1e-9);
     // the grid planner with the tip cost
-    let g = plan_grid(&cs, rm.metric(), a, b, &SearchParams { cost: Cost::Tip, ..Default::default() }).unwrap();
+    let g =
+        plan_grid(&cs, rm.metric(), a, b, &SearchParams { cost: Cost::Tip, ..Default::default() }).unwrap();
     assert_collision_free(&cs, &g.waypoints);
     let _ = rm.query(&cs, a, b, &SearchParams { cost: Cost::Tip, ..Default::default() }, &mut rng).unwrap();
 }
@@ -457,7 +481,10 @@ fn shortcut_paths_are_close_to_the_grid_optimum() {
     let scenes = [
         vec![circle("a", 0.6, 0.1, 0.05), circle("b", -0.2, 0.55, 0.04)],
         vec![jbox([-0.5, -2.0], [0.5, 2.0])],
-        vec![circle("a", 0.45, -0.3, 0.06), ObstacleSpec::Rect { name: None, center_m: [0.0, 0.7], size_m: [0.3, 0.05], angle_deg: 10.0 }],
+        vec![
+            circle("a", 0.45, -0.3, 0.06),
+            ObstacleSpec::Rect { name: None, center_m: [0.0, 0.7], size_m: [0.3, 0.05], angle_deg: 10.0 },
+        ],
     ];
     let mut ratios = Vec::new();
     for (k, specs) in scenes.iter().enumerate() {
@@ -492,7 +519,12 @@ fn shortcut_paths_are_close_to_the_grid_optimum() {
 fn a_given_path_is_checked_with_the_same_reasons() {
     let arm = Arm::sim();
     let cs = cspace(&arm, &[circle("bottle", 0.7, 0.0, 0.04)], 2.0);
-    let good = vec![JointPos::new(-1.0, 0.0), JointPos::new(-1.0, 2.0), JointPos::new(0.6, 2.0), JointPos::new(0.6, 0.0)];
+    let good = vec![
+        JointPos::new(-1.0, 0.0),
+        JointPos::new(-1.0, 2.0),
+        JointPos::new(0.6, 2.0),
+        JointPos::new(0.6, 0.0),
+    ];
     let p = PathPlan::check(&cs, good.clone()).unwrap();
     assert_eq!((p.source, p.segments()), (Source::Given, 3));
     assert!((p.joint_length_rad - JointMetric::default().path_length(&good)).abs() < 1e-12);
@@ -501,7 +533,8 @@ fn a_given_path_is_checked_with_the_same_reasons() {
     let NoPath::SegmentBlocked { index: 0, contacts, .. } = &e else { panic!("{e}") };
     assert_eq!(contacts[0].part, Part::Link2);
     assert!(e.to_string().contains(r#"link 2 hits obstacles[0] (circle "bottle")"#), "{e}");
-    let e = PathPlan::check(&cs, vec![JointPos::new(-1.0, 0.0), JointPos::ZERO, JointPos::new(0.6, 2.0)]).unwrap_err();
+    let e = PathPlan::check(&cs, vec![JointPos::new(-1.0, 0.0), JointPos::ZERO, JointPos::new(0.6, 2.0)])
+        .unwrap_err();
     assert!(matches!(e, NoPath::InCollision { end: End::Waypoint(1), .. }), "{e}");
     assert_eq!(PathPlan::check(&cs, vec![]).unwrap_err(), NoPath::Empty);
 }
@@ -533,7 +566,11 @@ fn save_and_load_round_trip() {
     // another scene: moved obstacle, other resolution
     let moved = cspace(&arm, &[circle("c", 0.6, 0.12, 0.05)], 2.0);
     let e = Roadmap::load(&path, &moved).unwrap_err();
-    assert!(e.to_string().contains("was built for a different scene: the arm, collision settings or obstacles differ"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("was built for a different scene: the arm, collision settings or obstacles differ"),
+        "{e}"
+    );
     let e = rm.query(&moved, a, b, &SearchParams::default(), &mut ChaCha8Rng::seed_from_u64(2)).unwrap_err();
     assert!(matches!(e, NoPath::WrongScene { .. }));
     assert!(rm.check_scene(&moved).is_err() && rm.check_scene(&cs).is_ok());
@@ -560,7 +597,9 @@ fn corrupt_files_are_errors() {
     assert!(write(&good[..good.len() / 2]).contains("not a roadmap file"));
     assert!(write("").contains("not a roadmap file"));
     assert!(write(&good.replace("twolink-roadmap", "other")).contains("format is \"other\""));
-    assert!(write(&good.replace("\"version\":1", "\"version\":7")).contains("format version 7 is not supported"));
+    assert!(
+        write(&good.replace("\"version\":1", "\"version\":7")).contains("format version 7 is not supported")
+    );
     assert!(write(&good.replacen("\"draws\"", "\"extra\":1,\"draws\"", 1)).contains("unknown field"));
     // a blocked cell as a node, an edge out of range, an edge through the obstacle
     let blocked = (0..cs.shape()[0])
@@ -585,7 +624,10 @@ fn corrupt_files_are_errors() {
     let e0 = rm.edges()[0];
     j.set_edges(vec![e0, e0]);
     assert!(write(&j.text()).contains("out of order or repeated"));
-    assert!(write(&good.replace("\"joint_weights\":[1.0,1.0]", "\"joint_weights\":[1.0,-1.0]")).contains("joint_weights"));
+    assert!(
+        write(&good.replace("\"joint_weights\":[1.0,1.0]", "\"joint_weights\":[1.0,-1.0]"))
+            .contains("joint_weights")
+    );
     // unreadable
     let e = Roadmap::load(&dir.path().join("missing.json"), &cs).unwrap_err();
     assert!(matches!(e, Error::File { .. }) && e.to_string().contains("cannot read"));
@@ -631,7 +673,9 @@ mod serde_json_value {
             self.edges = e;
         }
         pub fn text(&self) -> String {
-            let list = |v: &[[u32; 2]]| v.iter().map(|x| format!("[{},{}]", x[0], x[1])).collect::<Vec<_>>().join(",");
+            let list = |v: &[[u32; 2]]| {
+                v.iter().map(|x| format!("[{},{}]", x[0], x[1])).collect::<Vec<_>>().join(",")
+            };
             format!("{}\"nodes\":[{}],\"edges\":[{}]}}", self.head, list(&self.nodes), list(&self.edges))
         }
     }
@@ -666,7 +710,8 @@ fn thesis_test_finds_a_path_around_the_boxes() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for method in [Method::Astar, Method::RandomWalk] {
         for cost in [Cost::Joint, Cost::Tip] {
-            let p = rm.query(&cs, a, d, &SearchParams { method, cost, ..Default::default() }, &mut rng).unwrap();
+            let p =
+                rm.query(&cs, a, d, &SearchParams { method, cost, ..Default::default() }, &mut rng).unwrap();
             assert_eq!(ends(&p), (a, d));
             assert!(p.segments() >= 2);
             assert_collision_free(&cs, &p.waypoints);
