@@ -4,7 +4,7 @@
 //! C-space that makes every point of every segment collision-free.
 
 use serde::Serialize;
-use twolink_cspace::CSpace;
+use twolink_cspace::{CSpace, CollisionMode, Contact};
 use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
 
 use crate::nopath::{End, NoPath};
@@ -105,8 +105,24 @@ impl PathPlan {
     }
 }
 
+/// What collides at `q` by the exact geometry of the whole links (`cspace.explain`), in the
+/// `full-link` mode; in the `tip` and `tip-ik` modes the links are not collision bodies, so only
+/// the grid speaks and this is empty.
+fn contacts(cspace: &CSpace, q: JointPos) -> Vec<Contact> {
+    if cspace.params().collision == CollisionMode::FullLink { cspace.explain(q) } else { Vec::new() }
+}
+
+/// The nearest link–obstacle pair at `q` (`full-link` mode only, as [`contacts`]).
+fn nearest(cspace: &CSpace, q: JointPos) -> Option<Box<Contact>> {
+    if cspace.params().collision == CollisionMode::FullLink {
+        cspace.checker().nearest(q).map(Box::new)
+    } else {
+        None
+    }
+}
+
 /// Checks one configuration: finite and inside the limits, collision-free by the exact checker
-/// (with the C-space's margin), and in a free grid cell.
+/// (with the C-space's margin; `full-link` mode), and in a free grid cell.
 pub(crate) fn check_config(cspace: &CSpace, end: End, q: JointPos) -> Result<(), NoPath> {
     let lim = cspace.limits();
     for joint in 0..2 {
@@ -116,12 +132,12 @@ pub(crate) fn check_config(cspace: &CSpace, end: End, q: JointPos) -> Result<(),
             return Err(NoPath::BeyondLimits { end, q, joint, lo, hi });
         }
     }
-    let contacts = cspace.explain(q);
+    let contacts = contacts(cspace, q);
     if !contacts.is_empty() {
         return Err(NoPath::InCollision { end, q, contacts });
     }
     if !cspace.is_free(q) {
-        return Err(NoPath::BlockedCell { end, q, nearest: cspace.checker().nearest(q).map(Box::new) });
+        return Err(NoPath::BlockedCell { end, q, nearest: nearest(cspace, q) });
     }
     Ok(())
 }
@@ -160,19 +176,12 @@ fn blocked_segment(cspace: &CSpace, index: usize, from: JointPos, to: JointPos) 
     let span = d.q1.abs().max(d.q2.abs());
     let steps = ((span / (cspace.resolution_rad() / 8.0)).ceil() as usize).max(1);
     let samples = || (0..=steps).map(|s| interpolate(from, to, s as f64 / steps as f64));
-    if let Some((at, contacts)) = samples().map(|q| (q, cspace.explain(q))).find(|(_, c)| !c.is_empty()) {
+    if let Some((at, contacts)) = samples().map(|q| (q, contacts(cspace, q))).find(|(_, c)| !c.is_empty()) {
         return NoPath::SegmentBlocked { index, from, to, at, contacts, nearest: None };
     }
     // only within the grid's safety bound, or only a corner of a blocked cell is touched
     let at = samples().find(|&q| !cspace.is_free(q)).unwrap_or_else(|| interpolate(from, to, 0.5));
-    NoPath::SegmentBlocked {
-        index,
-        from,
-        to,
-        at,
-        contacts: Vec::new(),
-        nearest: cspace.checker().nearest(at).map(Box::new),
-    }
+    NoPath::SegmentBlocked { index, from, to, at, contacts: Vec::new(), nearest: nearest(cspace, at) }
 }
 
 /// The cost of one straight segment.

@@ -730,3 +730,40 @@ fn thesis_test_finds_a_path_around_the_boxes() {
         }
     }
 }
+
+/// In the `tip` mode only the tip is a collision body: a link across an obstacle is no reason,
+/// and the paths keep the tip clear (checked densely with the exact tip clearance).
+#[test]
+fn tip_mode_checks_the_tip_only() {
+    use twolink_cspace::CollisionMode;
+    let arm = Arm::sim();
+    let specs = [circle("bottle", 0.3, 0.0, 0.05)];
+    let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    let params = CSpaceParams {
+        resolution_rad: 2f64.to_radians(),
+        collision: CollisionMode::Tip,
+        ..Default::default()
+    };
+    let cs = CSpace::build(&arm, &obstacles, &params).unwrap();
+    // link 1 lies across the bottle, the tip is 0.9 m out: free in this mode
+    let (a, b) = (JointPos::ZERO, JointPos::new(0.0, 2.6));
+    assert!(!cs.explain(a).is_empty() && cs.is_free(a));
+    let rm = roadmap(&cs, 300, 1);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for method in [Method::Astar, Method::RandomWalk, Method::Grid] {
+        let p = rm.query(&cs, a, b, &search(method, true), &mut rng).unwrap();
+        let step = 0.1f64.to_radians();
+        for w in p.waypoints.windows(2) {
+            assert!(cs.segment_free(w[0], w[1]));
+            let d = w[1] - w[0];
+            let n = ((d.q1.abs().max(d.q2.abs())) / step).ceil().max(1.0) as usize;
+            for k in 0..=n {
+                assert!(cs.checker().tip_clearance(interpolate(w[0], w[1], k as f64 / n as f64)) > 0.0);
+            }
+        }
+    }
+    // the tip on the bottle: a blocked cell, no link contacts claimed
+    let on = arm.ik_closest(twolink_kin::Point2::new(0.3, 0.0), JointPos::new(0.0, 2.0)).unwrap();
+    let e = rm.query(&cs, on, b, &SearchParams::default(), &mut rng).unwrap_err();
+    assert!(matches!(e, NoPath::BlockedCell { end: End::Start, nearest: None, .. }), "{e}");
+}
