@@ -767,3 +767,12 @@ fn tip_mode_checks_the_tip_only() {
     let e = rm.query(&cs, on, b, &SearchParams::default(), &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::BlockedCell { end: End::Start, nearest: None, .. }), "{e}");
 }
+
+#[test]
+fn the_public_types_cross_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Roadmap>();
+    send_sync::<PathPlan>();
+    send_sync::<NoPath>();
+    send_sync::<Error>();
+}
