@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -91,8 +92,12 @@ fn scene() -> impl Strategy<Value = Vec<ObstacleSpec>> {
     )
 }
 
+static CHECKED: AtomicUsize = AtomicUsize::new(0);
+/// Separated, too sparse, walk failed.
+static REASONS: [AtomicUsize; 3] = [AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0)];
+
 proptest! {
-    #![proptest_config(Config { cases: 14, rng_seed: RngSeed::Fixed(4), failure_persistence: None, ..Config::default() })]
+    #![proptest_config(Config { cases: 24, rng_seed: RngSeed::Fixed(4), failure_persistence: None, ..Config::default() })]
 
     #[test]
     fn every_returned_path_is_collision_free(specs in scene(), seed in 0u64..1000) {
@@ -122,6 +127,7 @@ proptest! {
             ] {
                 match rm.query(&cs, a, b, &search(method, shortcut), &mut rng) {
                     Ok(p) => {
+                        CHECKED.fetch_add(1, Ordering::Relaxed);
                         prop_assert_eq!(ends(&p), (a, b));
                         assert_collision_free(&cs, &p.waypoints);
                         assert_collision_free(&cs, &p.raw);
@@ -137,11 +143,24 @@ proptest! {
                             _ => {}
                         }
                     }
-                    Err(NoPath::Separated { .. }) => prop_assert!(grid.is_err()),
-                    Err(NoPath::TooSparse { .. } | NoPath::WalkFailed { .. }) => prop_assert!(grid.is_ok()),
+                    Err(NoPath::Separated { .. }) => {
+                        REASONS[0].fetch_add(1, Ordering::Relaxed);
+                        prop_assert!(grid.is_err())
+                    }
+                    Err(e @ (NoPath::TooSparse { .. } | NoPath::WalkFailed { .. })) => {
+                        REASONS[usize::from(matches!(e, NoPath::WalkFailed { .. })) + 1].fetch_add(1, Ordering::Relaxed);
+                        prop_assert!(grid.is_ok())
+                    }
                     Err(e) => prop_assert!(false, "unexpected reason: {e}"),
                 }
             }
+            eprintln!(
+                "random scenes so far: {} paths checked densely; no path: {} separated, {} too sparse, {} walk failed",
+                CHECKED.load(Ordering::Relaxed),
+                REASONS[0].load(Ordering::Relaxed),
+                REASONS[1].load(Ordering::Relaxed),
+                REASONS[2].load(Ordering::Relaxed)
+            );
         }
     }
 }
