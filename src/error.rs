@@ -47,12 +47,19 @@ pub enum Error {
         /// Why.
         error: std::io::Error,
     },
-    /// A saved roadmap cannot be used.
-    #[error("roadmap file {}: {problem}", path.display())]
+    /// A saved roadmap (`--roadmap`) cannot be used: unreadable, corrupt, another version, or
+    /// built for another scene. The message names the file.
+    #[error("{problem}")]
     Roadmap {
         /// The file.
         path: PathBuf,
-        /// Why.
+        /// Why, naming the file.
+        problem: String,
+    },
+    /// The planner failed outside a query (not the user's input).
+    #[error("roadmap: {problem}")]
+    Planner {
+        /// What prm said.
         problem: String,
     },
     /// A figure cannot be drawn.

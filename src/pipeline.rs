@@ -30,11 +30,14 @@ pub struct Options {
     pub figures: bool,
     /// Also write each figure as SVG (default true).
     pub svg: bool,
+    /// Use this saved roadmap (a `roadmap.json` of an earlier run of the same scene) instead of
+    /// building one (default none).
+    pub roadmap: Option<PathBuf>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Self { simulate: true, figures: true, svg: true }
+        Self { simulate: true, figures: true, svg: true, roadmap: None }
     }
 }
 
@@ -91,15 +94,27 @@ pub fn plan(
 
     progress.start("roadmap", None);
     let t = Instant::now();
-    let roadmap = planner::build(&cspace, &scene.spec.roadmap);
+    let mut roadmap = match &options.roadmap {
+        Some(file) => planner::load(file, &cspace, &scene.spec.roadmap)
+            .map_err(|e| Error::Roadmap { path: file.clone(), problem: e.to_string() })?,
+        None => planner::build(&cspace, &scene.spec.roadmap)
+            .map_err(|e| Error::Planner { problem: e.to_string() })?,
+    };
     timing.roadmap = ms(t);
     progress.finish("roadmap");
+    let t = Instant::now();
+    let roadmap_file = staging.path("roadmap.json");
+    planner::save(&roadmap, &roadmap_file).map_err(|e| Error::Write {
+        path: out_dir.join("roadmap.json"),
+        error: std::io::Error::other(e.to_string()),
+    })?;
+    timing.write += ms(t);
 
     progress.start("queries", Some(scene.queries.len() as u64));
     let mut results = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, &cspace, &roadmap, q);
+        let answer = answer_query(scene, &cspace, &mut roadmap, q);
         let plan_ms = ms(t);
         timing.queries += plan_ms;
         results.push((answer, plan_ms));
@@ -126,6 +141,7 @@ pub fn plan(
                 _ => None,
             },
             found: false,
+            source: None,
             waypoints_rad: Vec::new(),
             joint_length_rad: 0.0,
             tip_length_m: 0.0,
@@ -139,6 +155,7 @@ pub fn plan(
             Err(reason) => s.reason = Some(reason),
             Ok(path) => {
                 s.found = true;
+                s.source = serde_json::to_value(path.source).ok().and_then(|v| v.as_str().map(str::to_owned));
                 s.waypoints_rad = path.waypoints.iter().map(|w| w.to_array()).collect();
                 s.joint_length_rad = path.joint_length_rad;
                 s.tip_length_m = path.tip_length_m;
@@ -298,7 +315,10 @@ pub fn plan(
             obstacles: scene.obstacles.len(),
             fingerprint: format!("{:016x}", cspace.fingerprint()),
         },
-        roadmap: RoadmapSummary { stats: roadmap.stats.clone(), loaded_from: None },
+        roadmap: RoadmapSummary {
+            stats: roadmap.stats.clone(),
+            loaded_from: options.roadmap.as_ref().map(|p| p.display().to_string()),
+        },
         queries: summaries,
         timing_ms: timing,
         files,
@@ -347,21 +367,20 @@ struct Answer {
     path: std::result::Result<PlannedPath, String>,
 }
 
-fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: &Roadmap, q: &Query) -> Answer {
-    let arm = &scene.arm;
-    let search = &scene.spec.search;
+fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: &mut Roadmap, q: &Query) -> Answer {
+    let search = &scene.search;
     match &q.goal {
         Goal::Joint(g) => {
-            Answer { goal: Some(*g), path: planner::plan(roadmap, cspace, arm, q.start, *g, search) }
+            Answer { goal: Some(*g), path: planner::plan(roadmap, cspace, q.start, *g, search) }
         }
         Goal::Waypoints(w) => {
             let mut all = Vec::with_capacity(w.len() + 1);
             all.push(q.start);
             all.extend_from_slice(w);
-            Answer { goal: w.last().copied(), path: planner::check(cspace, arm, &all) }
+            Answer { goal: w.last().copied(), path: planner::check(cspace, &all) }
         }
         Goal::Xy { point, elbow } => match resolve_xy(scene, cspace, q.start, *point, *elbow) {
-            Ok(g) => Answer { goal: Some(g), path: planner::plan(roadmap, cspace, arm, q.start, g, search) },
+            Ok(g) => Answer { goal: Some(g), path: planner::plan(roadmap, cspace, q.start, g, search) },
             Err(reason) => Answer { goal: None, path: Err(reason) },
         },
     }

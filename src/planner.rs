@@ -1,130 +1,51 @@
-//! The planning stage, behind three calls: build (or load) the roadmap, plan a query on it, and
-//! check a hand-given path. The planner itself is `crates/prm`; until it is merged this module
-//! holds stand-ins for its scene tables and answers every planning query with a no-path reason
-//! that says so. Hand-given paths are checked segment by segment on the C-space grid.
+//! The planning stage, behind three calls into `twolink-prm`: build (or load) the roadmap, plan a
+//! query on it, and check a hand-given path. Nothing here plans or checks collisions itself; it
+//! turns prm's answers into what the pipeline and `summary.json` need (prm's `NoPath` reasons
+//! become the summary's `reason` sentence as they display).
 
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use twolink_cspace::CSpace;
-use twolink_kin::{Arm, JointMetric, JointPos};
+use twolink_kin::JointPos;
+pub use twolink_prm::{Connection, Cost, Method, RoadmapSpec, SearchSpec};
+use twolink_prm::{NoPath, PathPlan, Roadmap as PrmRoadmap, SearchParams};
 
-/// The `[roadmap]` table (stand-in for prm's until it is merged).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RoadmapSpec {
-    /// Number of roadmap nodes (default 1000).
-    #[serde(default = "default_nodes")]
-    pub nodes: usize,
-    /// Neighbours each new node is connected to (default 15).
-    #[serde(default = "default_neighbors")]
-    pub neighbors: usize,
-    /// Seed of the roadmap's RNG (default 1).
-    #[serde(default = "default_seed")]
-    pub seed: u64,
-}
+/// A collision-free path (checked by prm), start first, goal last, with its lengths.
+pub type Path = PathPlan;
 
-fn default_nodes() -> usize {
-    1000
-}
-fn default_neighbors() -> usize {
-    15
-}
-fn default_seed() -> u64 {
-    1
-}
-
-impl Default for RoadmapSpec {
-    fn default() -> Self {
-        Self { nodes: default_nodes(), neighbors: default_neighbors(), seed: default_seed() }
-    }
-}
-
-/// The search method (stand-in for prm's).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// A* on the roadmap.
-    #[default]
-    Astar,
-    /// The thesis' goal-directed random walk.
-    RandomWalk,
-}
-
-/// The edge cost (stand-in for prm's).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Cost {
-    /// Joint-space length.
-    #[default]
-    Joint,
-    /// Tip path length.
-    Tip,
-}
-
-/// The `[search]` table (stand-in for prm's until it is merged).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SearchSpec {
-    /// The search (default astar).
-    #[serde(default)]
-    pub method: Method,
-    /// The path cost (default joint).
-    #[serde(default)]
-    pub cost: Cost,
-    /// Shorten the found path (default true).
-    #[serde(default = "default_true")]
-    pub shortcut: bool,
-}
-
-fn default_true() -> bool {
-    true
-}
-
-impl Default for SearchSpec {
-    fn default() -> Self {
-        Self { method: Method::Astar, cost: Cost::Joint, shortcut: true }
-    }
-}
-
-/// A collision-free path, start first, goal last, with its lengths.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Path {
-    /// The waypoints, start first.
-    pub waypoints: Vec<JointPos>,
-    /// Joint-space length, radians.
-    pub joint_length_rad: f64,
-    /// Length of the tip's path, metres.
-    pub tip_length_m: f64,
-}
-
-impl Path {
-    fn new(arm: &Arm, waypoints: Vec<JointPos>) -> Path {
-        Path {
-            joint_length_rad: JointMetric::default().path_length(&waypoints),
-            tip_length_m: arm.tip_path_length(&waypoints),
-            waypoints,
-        }
-    }
-}
-
-/// The roadmap and what it says about itself.
-#[derive(Clone, Debug)]
+/// The roadmap of a run, and the generator its queries draw from.
+#[derive(Debug)]
 pub struct Roadmap {
+    roadmap: PrmRoadmap,
+    rng: ChaCha8Rng,
     /// Statistics for the summary.
     pub stats: RoadmapStats,
 }
 
-/// Roadmap statistics (summary.json `roadmap`).
+/// Roadmap statistics (`summary.json` `roadmap`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RoadmapStats {
-    /// Nodes in the roadmap.
+    /// Nodes placed.
     pub nodes: usize,
-    /// Edges in the roadmap.
+    /// Nodes asked for (`roadmap.nodes`).
+    pub requested: usize,
+    /// Undirected edges.
     pub edges: usize,
-    /// The RNG seed it was built with.
+    /// Connected components (an isolated node is one).
+    pub components: usize,
+    /// Nodes in the largest component.
+    pub largest_component: usize,
+    /// Nodes without an edge.
+    pub isolated: usize,
+    /// Grid cells drawn to place the nodes.
+    pub draws: u64,
+    /// The seed of the roadmap's generator (`roadmap.seed`).
     pub seed: u64,
-    /// Neighbours per node.
+    /// Neighbours per new node (`roadmap.neighbors`).
     pub neighbors: usize,
-    /// Node positions `[q1, q2]`, radians (for the C-space figure; not written to summary.json).
+    /// `"knn"` or `"prm-star"`.
+    pub connection: String,
+    /// Node positions (for the C-space figure; not written to summary.json).
     #[serde(skip)]
     pub node_list: Vec<JointPos>,
     /// Edges as node index pairs (for the figure).
@@ -132,54 +53,79 @@ pub struct RoadmapStats {
     pub edge_list: Vec<[usize; 2]>,
 }
 
-/// Builds the roadmap on the C-space.
-pub(crate) fn build(_cspace: &CSpace, spec: &RoadmapSpec) -> Roadmap {
-    Roadmap { stats: RoadmapStats { seed: spec.seed, neighbors: spec.neighbors, ..RoadmapStats::default() } }
+/// The generator the queries draw from: the roadmap's seed on stream 1 (the build uses stream
+/// 0), so that a loaded roadmap answers exactly as the one built in the same run.
+fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
+    let mut rng = spec.rng();
+    rng.set_stream(1);
+    rng
 }
 
-/// Plans from `start` to `goal` on the roadmap.
-pub(crate) fn plan(
-    _roadmap: &Roadmap,
+fn wrap(roadmap: PrmRoadmap, spec: &RoadmapSpec) -> Roadmap {
+    let s = *roadmap.stats();
+    let stats = RoadmapStats {
+        nodes: s.nodes,
+        requested: s.requested,
+        edges: s.edges,
+        components: s.components,
+        largest_component: s.largest_component,
+        isolated: s.isolated,
+        draws: s.draws,
+        seed: spec.seed,
+        neighbors: spec.neighbors,
+        connection: match spec.connection {
+            Connection::Knn => "knn",
+            Connection::PrmStar => "prm-star",
+        }
+        .into(),
+        node_list: roadmap.nodes().to_vec(),
+        edge_list: roadmap.edges().iter().map(|&[a, b]| [a as usize, b as usize]).collect(),
+    };
+    Roadmap { roadmap, rng: query_rng(spec), stats }
+}
+
+/// Builds the roadmap on the C-space with the scene's `[roadmap]` table (validated at load).
+///
+/// # Errors
+/// prm's, for parameters it rejects.
+pub(crate) fn build(cspace: &CSpace, spec: &RoadmapSpec) -> Result<Roadmap, twolink_prm::Error> {
+    let params = spec.params()?;
+    let roadmap = PrmRoadmap::build(cspace, &params, &mut spec.rng())?;
+    Ok(wrap(roadmap, spec))
+}
+
+/// Loads a roadmap saved by an earlier run of the same scene.
+///
+/// # Errors
+/// prm's: unreadable or corrupt file, another format version, another scene.
+pub(crate) fn load(
+    file: &std::path::Path,
     cspace: &CSpace,
-    _arm: &Arm,
+    spec: &RoadmapSpec,
+) -> Result<Roadmap, twolink_prm::Error> {
+    Ok(wrap(PrmRoadmap::load(file, cspace)?, spec))
+}
+
+/// Saves the roadmap for `--roadmap`.
+///
+/// # Errors
+/// prm's, when the file cannot be written.
+pub(crate) fn save(roadmap: &Roadmap, file: &std::path::Path) -> Result<(), twolink_prm::Error> {
+    roadmap.roadmap.save(file)
+}
+
+/// Plans from `start` to `goal` on the roadmap (or the grid, with `method = "grid"`).
+pub(crate) fn plan(
+    roadmap: &mut Roadmap,
+    cspace: &CSpace,
     start: JointPos,
     goal: JointPos,
-    _search: &SearchSpec,
+    search: &SearchParams,
 ) -> Result<Path, String> {
-    for (what, q) in [("start", start), ("goal", goal)] {
-        if !cspace.is_free(q) {
-            return Err(in_collision(cspace, what, q));
-        }
-    }
-    Err("no planner in this build: crates/prm is not merged yet".into())
+    roadmap.roadmap.query(cspace, start, goal, search, &mut roadmap.rng).map_err(|e: NoPath| e.to_string())
 }
 
-/// "the start (..) is in collision: link 1 hits obstacles[0] (circle \"post\")".
-fn in_collision(cspace: &CSpace, what: &str, q: JointPos) -> String {
-    let contacts = cspace.explain(q);
-    let why = if contacts.is_empty() {
-        "it is within the certified growth of an obstacle".to_string()
-    } else {
-        contacts.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
-    };
-    format!("the {what} {} is in collision: {why}", crate::query::describe_config(q))
-}
-
-/// Checks a hand-given path: every straight segment free on the grid.
-pub(crate) fn check(cspace: &CSpace, arm: &Arm, waypoints: &[JointPos]) -> Result<Path, String> {
-    for (k, q) in waypoints.iter().enumerate() {
-        if !cspace.is_free(*q) {
-            let what = if k == 0 { "start".to_string() } else { format!("waypoint {k}") };
-            return Err(in_collision(cspace, &what, *q));
-        }
-    }
-    for (k, w) in waypoints.windows(2).enumerate() {
-        if !cspace.segment_free(w[0], w[1]) {
-            return Err(format!(
-                "segment {k} of the given path, from {} to {}, is not collision-free",
-                w[0], w[1]
-            ));
-        }
-    }
-    Ok(Path::new(arm, waypoints.to_vec()))
+/// Checks a hand-given path (start first): every waypoint and segment free.
+pub(crate) fn check(cspace: &CSpace, waypoints: &[JointPos]) -> Result<Path, String> {
+    PathPlan::check(cspace, waypoints.to_vec()).map_err(|e| e.to_string())
 }

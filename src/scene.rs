@@ -27,6 +27,7 @@ use crate::planner::{Method, RoadmapSpec, SearchSpec};
 use crate::query::{Query, QuerySpec};
 use crate::source::SourceMap;
 use crate::{Error, Result};
+use twolink_prm::SearchParams;
 
 /// The built-in default scene (`plan` with no scene file; `plan --example` prints it).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../scenes/lab_bottle.toml");
@@ -105,6 +106,8 @@ pub struct Scene {
     pub output_gain: [f64; 2],
     /// The plant.
     pub plant: PlantParams,
+    /// The search parameters of every query.
+    pub search: SearchParams,
     /// The queries, in file order.
     pub queries: Vec<Query>,
     /// Wall time of reading, parsing and validating the scene, milliseconds.
@@ -205,15 +208,8 @@ impl Scene {
         }
         let obstacles =
             Obstacles::from_specs(&arm, &spec.obstacles, base_dir).map_err(|e| cspace_error(&source, &e))?;
-        let r = &spec.roadmap;
-        if r.nodes < 2 {
-            return Err(
-                source.error_at("roadmap.nodes", format!("roadmap.nodes = {} must be at least 2", r.nodes))
-            );
-        }
-        if r.neighbors < 1 {
-            return Err(source.error_at("roadmap.neighbors", "roadmap.neighbors = 0 must be at least 1"));
-        }
+        spec.roadmap.params().map_err(|e| prm_error(&source, &e))?;
+        let search = spec.search.params().map_err(|e| prm_error(&source, &e))?;
         spec.trajectory.validate().map_err(|e| ctrl_error(&source, &e))?;
         let control = spec.control.params().map_err(|e| ctrl_error(&source, &e))?;
         let torque_per_unit = spec.control.output_to_torque_nm().map_err(|e| ctrl_error(&source, &e))?;
@@ -252,6 +248,7 @@ impl Scene {
             control,
             output_gain,
             plant,
+            search,
             queries,
             load_ms: 0.0,
             source,
@@ -279,6 +276,14 @@ pub(crate) fn cspace_error(source: &SourceMap, e: &twolink_cspace::Error) -> Err
         twolink_cspace::Error::Image { obstacle, .. } => format!("obstacles[{}].image", obstacle.index),
         twolink_cspace::Error::Param { field, .. } => format!("cspace.{field}"),
         _ => "obstacles".into(),
+    };
+    source.error_at(&field, e.to_string())
+}
+
+fn prm_error(source: &SourceMap, e: &twolink_prm::Error) -> Error {
+    let field = match e {
+        twolink_prm::Error::Param { field, .. } => field.clone(),
+        _ => "roadmap".into(),
     };
     source.error_at(&field, e.to_string())
 }

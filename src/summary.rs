@@ -74,6 +74,8 @@ pub struct QuerySummary {
     pub goal_xy_m: Option<[f64; 2]>,
     /// Whether a collision-free path was found (or, for a given path, whether it is free).
     pub found: bool,
+    /// What produced the path: `"astar"`, `"random-walk"`, `"grid"` or `"given"`; `null` if none.
+    pub source: Option<String>,
     /// The path, start first, goal last; empty if not found.
     pub waypoints_rad: Vec<[f64; 2]>,
     /// Joint-space length of the path, radians (0 if not found).

@@ -89,6 +89,8 @@ bad!(
     Some("[plant]\npreset = \"lab\"\n[plant.drive]\ncommand_limit = 2.0\n"),
     &["--plant", "ideal"]
 );
+bad!(roadmap_field, Some("[roadmap]\nneighbors = 0\n"));
+bad!(search_field, Some("[search]\nmethod = \"random-walk\"\nwalks = 0\n"));
 bad!(
     image_missing,
     Some(

@@ -128,10 +128,16 @@ fn every_committed_scene_runs_and_its_outputs_check_out() {
 
 #[test]
 fn the_default_scene_runs_with_the_plant_and_logs() {
-    let (dir, s, raw, _) = run(None, &[]);
+    let (dir, s, raw, stderr) = run(None, &[]);
+    // stderr is not a terminal here: no progress display, and nothing unsolved to report
+    assert!(stderr.is_empty(), "{stderr}");
     let out = dir.path().join("out");
     check_outputs(&repo().join("scenes/lab_bottle.toml"), &out, &s, &raw);
     assert_eq!(s.scene_path, twolink::DEFAULT_SCENE_NAME);
+    assert!(s.queries[0].found, "{:?}", s.queries[0].reason);
+    assert_eq!(s.queries[0].source.as_deref(), Some("astar"));
+    assert!(s.queries[0].waypoints_rad.len() >= 3, "the path must bend around the bottle");
+    assert!(s.roadmap.stats.nodes == 1000 && s.roadmap.stats.edges > 0);
     for q in s.queries.iter().filter(|q| q.found) {
         check_run(
             &out,
@@ -177,10 +183,14 @@ fn check_run(out: &Path, k: usize, run: &twolink::RunSummary, samples: usize) {
 
 #[test]
 fn a_given_path_is_checked_timed_run_and_logged_like_a_planned_one() {
-    let (dir, s, _, _) = run(Some("thesis_boxes.toml"), &["--no-svg"]);
+    let (dir, s, _, _) = run(Some("thesis-boxes.toml"), &["--no-svg"]);
     let out = dir.path().join("out");
+    // the planned query: the thesis' random walk finds a way around the boxes
+    assert!(s.queries[0].found, "{:?}", s.queries[0].reason);
+    assert_eq!(s.queries[0].source.as_deref(), Some("random-walk"));
     let q = &s.queries[1];
     assert_eq!(q.kind, "waypoints_rad");
+    assert_eq!(q.source.as_deref(), Some("given"));
     assert!(q.found, "{:?}", q.reason);
     assert_eq!(q.waypoints_rad.len(), 4);
     let traj = q.trajectory.as_ref().unwrap();
@@ -206,6 +216,9 @@ fn a_given_path_is_checked_timed_run_and_logged_like_a_planned_one() {
 #[test]
 fn unsolvable_queries_are_reported_and_the_others_still_run() {
     let (_dir, s, _, stderr) = run(Some("shapes.toml"), &["--no-sim", "--no-figures"]);
+    for k in 0..3 {
+        assert!(s.queries[k].found, "query {k}: {:?}", s.queries[k].reason);
+    }
     let reason = |k: usize| s.queries[k].reason.clone().unwrap_or_default();
     assert!(!s.queries[3].found && reason(3).contains("outside the reachable annulus"), "{}", reason(3));
     assert!(
@@ -213,17 +226,29 @@ fn unsolvable_queries_are_reported_and_the_others_still_run() {
         "{}",
         reason(4)
     );
-    assert!(!s.queries[5].found && reason(5).starts_with("the start"), "{}", reason(5));
+    assert!(!s.queries[5].found && reason(5).starts_with("start "), "{}", reason(5));
     assert!(reason(5).contains(r#"link 2 hits obstacles[1] (rect "shelf")"#), "{}", reason(5));
     for k in 3..6 {
         assert!(stderr.contains(&format!("query {k} (")), "{stderr}");
         assert!(s.queries[k].goal_xy_m.is_some() || k == 5);
     }
-    // the XY goal with an elbow resolved to that branch (up: q2 < 0)
-    if let Some(g) = s.queries[1].goal_rad {
-        assert!(g[1] < 0.0);
-        let tip = Scene::from_toml(repo().join("scenes/shapes.toml")).unwrap().arm.tip(JointPos::from(g));
-        assert!((tip.x + 0.60).abs() < 1e-9 && (tip.y - 0.10).abs() < 1e-9);
+    // the XY goal with an elbow resolved to that branch (up: q2 < 0), and the path ends there
+    let scene = Scene::from_toml(repo().join("scenes/shapes.toml")).unwrap();
+    let g = s.queries[1].goal_rad.unwrap();
+    assert!(g[1] < 0.0);
+    assert_eq!(*s.queries[1].waypoints_rad.last().unwrap(), g);
+    let tip = scene.arm.tip(JointPos::from(g));
+    assert!((tip.x + 0.60).abs() < 1e-9 && (tip.y - 0.10).abs() < 1e-9);
+    // without an elbow: the collision-free IK solution closest to the start
+    let g = JointPos::from(s.queries[2].goal_rad.unwrap());
+    let start = scene.queries[2].start;
+    let tip = scene.arm.tip(g);
+    assert!((tip.x - 0.10).abs() < 1e-9 && (tip.y + 0.55).abs() < 1e-9);
+    let metric = twolink::kin::JointMetric::default();
+    let cs = CSpace::build(&scene.arm, &scene.obstacles, &scene.cspace).unwrap();
+    assert!(cs.is_free(g));
+    for other in scene.arm.ik_valid(tip).unwrap().into_iter().filter(|q| cs.is_free(*q)) {
+        assert!(metric.distance(start, g) <= metric.distance(start, other) + 1e-12);
     }
 }
 
@@ -237,6 +262,60 @@ fn the_same_scene_and_seed_give_the_same_answers() {
     assert_eq!(strip(&s1), strip(&s2));
     assert_eq!(s1.roadmap.stats, s2.roadmap.stats);
     assert_eq!(s1.roadmap.stats.seed, 5);
+}
+
+#[test]
+fn a_saved_roadmap_is_reused_and_gives_the_same_answers() {
+    let (dir, s1, _, _) = run(None, &["--no-sim", "--no-figures"]);
+    let saved = dir.path().join("out/roadmap.json");
+    let (_b, s2, _, _) = run(None, &["--no-sim", "--no-figures", "--roadmap", saved.to_str().unwrap()]);
+    assert_eq!(s2.roadmap.loaded_from.as_deref(), saved.to_str());
+    assert_eq!(
+        (s1.roadmap.stats.nodes, s1.roadmap.stats.edges),
+        (s2.roadmap.stats.nodes, s2.roadmap.stats.edges)
+    );
+    assert_eq!(s1.queries[0].waypoints_rad, s2.queries[0].waypoints_rad);
+    // on another scene it is refused as bad input
+    let out = plan_in(&repo())
+        .args(["scenes/shapes.toml", "--no-sim", "--out"])
+        .arg(dir.path().join("other"))
+        .arg("--roadmap")
+        .arg(&saved)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("different scene") && stderr.lines().count() == 1, "{stderr}");
+    assert!(!dir.path().join("other/summary.json").exists());
+}
+
+#[test]
+fn every_search_method_answers_the_default_query() {
+    for method in ["astar", "random-walk", "grid"] {
+        let (_d, s, _, _) = run(None, &["--no-sim", "--no-figures", "--method", method]);
+        let q = &s.queries[0];
+        assert!(q.found, "{method}: {:?}", q.reason);
+        assert_eq!(q.source.as_deref(), Some(method));
+    }
+}
+
+#[test]
+fn quiet_prints_nothing_and_the_summary_names_each_query() {
+    let dir = tempfile::tempdir().unwrap();
+    let loud = plan_in(&repo())
+        .args(["--no-sim", "--no-figures", "--out"])
+        .arg(dir.path().join("a"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8(loud.stdout).unwrap();
+    assert!(text.contains("query 0 (around the bottle): found by astar"), "{text}");
+    assert!(text.contains("C-space: 351 × 351 cells"), "{text}");
+    let quiet = plan_in(&repo())
+        .args(["--no-sim", "--no-figures", "-q", "--out"])
+        .arg(dir.path().join("b"))
+        .output()
+        .unwrap();
+    assert!(quiet.status.success() && quiet.stdout.is_empty() && quiet.stderr.is_empty());
 }
 
 #[test]

@@ -22,9 +22,11 @@ Examples:
   plan --example > my.toml              start your own scene from the default one
   plan my.toml --out out --no-sim       plan and time the paths, skip the physics runs
   plan my.toml --out out --plant ideal --method random-walk --seed 7
+  plan my.toml --out out2 --roadmap out/roadmap.json   reuse the roadmap of an earlier run
 
 Outputs in DIR: summary.json (C-space, roadmap, every query: found, waypoints, lengths, reason,
-tracking errors, clearance; timing_ms), cspace.npy (uint8, 1 = free, row i = q1), per found query
+tracking errors, clearance; timing_ms), cspace.npy (uint8, 1 = free, row i = q1), roadmap.json
+(reusable with --roadmap), per found query
 trajectory_<k>.csv and run_<k>.mcap (open it in Foxglove), and the figures cspace.png,
 workspace.png, tracking_<k>.png, torque_<k>.png (also .svg).
 
@@ -57,9 +59,14 @@ struct Cli {
     #[arg(long, value_enum, value_name = "PLANT")]
     plant: Option<PlantArg>,
 
-    /// The roadmap search (overrides [search] method).
+    /// The search (overrides [search] method).
     #[arg(long, value_enum, value_name = "METHOD")]
     method: Option<MethodArg>,
+
+    /// Use a roadmap saved by an earlier run of the same scene (DIR/roadmap.json) instead of
+    /// building one.
+    #[arg(long, value_name = "FILE")]
+    roadmap: Option<PathBuf>,
 
     /// Do not run the paths on the plant (no run_<k>.mcap, no tracking figures).
     #[arg(long)]
@@ -91,8 +98,10 @@ enum PlantArg {
 enum MethodArg {
     /// A* on the roadmap (optimal on the roadmap).
     Astar,
-    /// The thesis' goal-directed random walk.
+    /// The thesis' goal-directed random walk on the roadmap.
     RandomWalk,
+    /// A* on the C-space grid itself (resolution-complete; no roadmap needed).
+    Grid,
 }
 
 /// Errors that are the user's input (exit 2) as opposed to failures (exit 1).
@@ -179,10 +188,16 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         method: cli.method.map(|m| match m {
             MethodArg::Astar => Method::Astar,
             MethodArg::RandomWalk => Method::RandomWalk,
+            MethodArg::Grid => Method::Grid,
         }),
     };
     let scene = if overrides == Overrides::default() { scene } else { scene.with_overrides(&overrides)? };
-    let options = Options { simulate: !cli.no_sim, figures: !cli.no_figures, svg: !cli.no_svg };
+    let options = Options {
+        simulate: !cli.no_sim,
+        figures: !cli.no_figures,
+        svg: !cli.no_svg,
+        roadmap: cli.roadmap.clone(),
+    };
     let show_progress = !cli.quiet && std::io::stderr().is_terminal();
     let summary = if show_progress {
         twolink::plan(&scene, out, &options, &mut Spinner { bar: None })?
@@ -213,9 +228,10 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         s.timing_ms.cspace
     );
     let r = &s.roadmap.stats;
+    let loaded = s.roadmap.loaded_from.as_ref().map(|p| format!(", loaded from {p}")).unwrap_or_default();
     println!(
-        "roadmap: {} nodes, {} edges, seed {} ({:.0} ms)",
-        r.nodes, r.edges, r.seed, s.timing_ms.roadmap
+        "roadmap: {} nodes, {} edges, {} components, seed {}{loaded} ({:.0} ms)",
+        r.nodes, r.edges, r.components, r.seed, s.timing_ms.roadmap
     );
     for q in &s.queries {
         let name = q.name.as_ref().map(|n| format!(" ({n})")).unwrap_or_default();
@@ -226,7 +242,11 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         let mut line = format!(
             "query {}{name}: {} with {} waypoints, {:.3} rad, tip {:.3} m",
             q.index,
-            if q.kind == "waypoints_rad" { "given path is free" } else { "found" },
+            if q.kind == "waypoints_rad" {
+                "given path is free".to_string()
+            } else {
+                format!("found by {}", q.source.as_deref().unwrap_or("?"))
+            },
             q.waypoints_rad.len(),
             q.joint_length_rad,
             q.tip_length_m

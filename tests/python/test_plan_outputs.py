@@ -20,7 +20,7 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 def out(tmp_path_factory):
     out = tmp_path_factory.mktemp("plan") / "out"
     subprocess.run(
-        ["cargo", "run", "--quiet", "--bin", "plan", "--", "scenes/thesis_boxes.toml", "--out", str(out), "--no-svg", "--quiet"],
+        ["cargo", "run", "--quiet", "--bin", "plan", "--", "scenes/thesis-boxes.toml", "--out", str(out), "--no-svg", "--quiet"],
         cwd=REPO,
         check=True,
     )
@@ -38,7 +38,7 @@ def test_cspace_npy_is_a_uint8_grid_matching_the_summary(out, summary):
     assert list(grid.shape) == summary["cspace"]["shape"] == [351, 351]
     assert set(np.unique(grid)) <= {0, 1}
     assert abs(grid.mean() - summary["cspace"]["free_fraction"]) < 1e-12
-    # box A covers q1 in [0, 1.2] rad, q2 in [-0.2, 2.6] rad: its middle is blocked, row ↔ q1
+    # the "upper" box covers q1 in [0.2, 1.3] rad, q2 in [0, 1.5] rad: (0.6, 1.2) is blocked, row ↔ q1
     lo, step = np.radians(-175.0), np.radians(1.0)
     i, j = round((0.6 - lo) / step), round((1.2 - lo) / step)
     assert grid[i, j] == 0
