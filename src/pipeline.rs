@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use twolink_cspace::{CSpace, Checker};
 use twolink_ctrl::{TorqueProfile, Trajectory};
-use twolink_kin::{JointMetric, JointPos, Point2};
+use twolink_kin::{JointPos, Point2};
 use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
 
 use crate::figures::{self, CSpaceFigure, Line, Panel, Panels, QueryMarks, WorkspaceFigure, WsQuery, thin};
@@ -387,7 +387,8 @@ fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: &mut Roadmap, q: &Query
 }
 
 /// The goal configuration of an XY goal: the asked elbow branch, or else the valid,
-/// collision-free IK solution closest to the start (joint-space distance).
+/// collision-free IK solution closest to the start (joint-space distance with the roadmap's
+/// joint weights).
 fn resolve_xy(
     scene: &Scene,
     cspace: &CSpace,
@@ -401,7 +402,8 @@ fn resolve_xy(
         return arm.ik_elbow(p, e).map_err(unreachable);
     }
     let valid = arm.ik_valid(p).map_err(unreachable)?;
-    let metric = JointMetric::default();
+    // the roadmap's joint weights (validated with the scene), as the planner measures distance
+    let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
     let best = valid
         .iter()
         .copied()
