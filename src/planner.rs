@@ -1,0 +1,131 @@
+//! The planning stage, behind three calls into `twolink-prm`: build (or load) the roadmap, plan a
+//! query on it, and check a hand-given path. Nothing here plans or checks collisions itself; it
+//! turns prm's answers into what the pipeline and `summary.json` need (prm's `NoPath` reasons
+//! become the summary's `reason` sentence as they display).
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use twolink_cspace::CSpace;
+use twolink_kin::JointPos;
+pub use twolink_prm::{Connection, Cost, Method, RoadmapSpec, SearchSpec};
+use twolink_prm::{NoPath, PathPlan, Roadmap as PrmRoadmap, SearchParams};
+
+/// A collision-free path (checked by prm), start first, goal last, with its lengths.
+pub type Path = PathPlan;
+
+/// The roadmap of a run, and the generator its queries draw from.
+#[derive(Debug)]
+pub struct Roadmap {
+    roadmap: PrmRoadmap,
+    rng: ChaCha8Rng,
+    /// Statistics for the summary.
+    pub stats: RoadmapStats,
+}
+
+/// Roadmap statistics (`summary.json` `roadmap`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RoadmapStats {
+    /// Nodes placed.
+    pub nodes: usize,
+    /// Nodes asked for (`roadmap.nodes`).
+    pub requested: usize,
+    /// Undirected edges.
+    pub edges: usize,
+    /// Connected components (an isolated node is one).
+    pub components: usize,
+    /// Nodes in the largest component.
+    pub largest_component: usize,
+    /// Nodes without an edge.
+    pub isolated: usize,
+    /// Grid cells drawn to place the nodes.
+    pub draws: u64,
+    /// The seed of the roadmap's generator (`roadmap.seed`).
+    pub seed: u64,
+    /// Neighbours per new node (`roadmap.neighbors`).
+    pub neighbors: usize,
+    /// `"knn"` or `"prm-star"`.
+    pub connection: String,
+    /// Node positions (for the C-space figure; not written to summary.json).
+    #[serde(skip)]
+    pub node_list: Vec<JointPos>,
+    /// Edges as node index pairs (for the figure).
+    #[serde(skip)]
+    pub edge_list: Vec<[usize; 2]>,
+}
+
+/// The generator the queries draw from: the roadmap's seed on stream 1 (the build uses stream
+/// 0), so that a loaded roadmap answers exactly as the one built in the same run.
+fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
+    let mut rng = spec.rng();
+    rng.set_stream(1);
+    rng
+}
+
+fn wrap(roadmap: PrmRoadmap, spec: &RoadmapSpec) -> Roadmap {
+    let s = *roadmap.stats();
+    let stats = RoadmapStats {
+        nodes: s.nodes,
+        requested: s.requested,
+        edges: s.edges,
+        components: s.components,
+        largest_component: s.largest_component,
+        isolated: s.isolated,
+        draws: s.draws,
+        seed: spec.seed,
+        neighbors: spec.neighbors,
+        connection: match spec.connection {
+            Connection::Knn => "knn",
+            Connection::PrmStar => "prm-star",
+        }
+        .into(),
+        node_list: roadmap.nodes().to_vec(),
+        edge_list: roadmap.edges().iter().map(|&[a, b]| [a as usize, b as usize]).collect(),
+    };
+    Roadmap { roadmap, rng: query_rng(spec), stats }
+}
+
+/// Builds the roadmap on the C-space with the scene's `[roadmap]` table (validated at load).
+///
+/// # Errors
+/// prm's, for parameters it rejects.
+pub(crate) fn build(cspace: &CSpace, spec: &RoadmapSpec) -> Result<Roadmap, twolink_prm::Error> {
+    let params = spec.params()?;
+    let roadmap = PrmRoadmap::build(cspace, &params, &mut spec.rng())?;
+    Ok(wrap(roadmap, spec))
+}
+
+/// Loads a roadmap saved by an earlier run of the same scene.
+///
+/// # Errors
+/// prm's: unreadable or corrupt file, another format version, another scene.
+pub(crate) fn load(
+    file: &std::path::Path,
+    cspace: &CSpace,
+    spec: &RoadmapSpec,
+) -> Result<Roadmap, twolink_prm::Error> {
+    Ok(wrap(PrmRoadmap::load(file, cspace)?, spec))
+}
+
+/// Saves the roadmap for `--roadmap`.
+///
+/// # Errors
+/// prm's, when the file cannot be written.
+pub(crate) fn save(roadmap: &Roadmap, file: &std::path::Path) -> Result<(), twolink_prm::Error> {
+    roadmap.roadmap.save(file)
+}
+
+/// Plans from `start` to `goal` on the roadmap (or the grid, with `method = "grid"`).
+pub(crate) fn plan(
+    roadmap: &mut Roadmap,
+    cspace: &CSpace,
+    start: JointPos,
+    goal: JointPos,
+    search: &SearchParams,
+) -> Result<Path, String> {
+    roadmap.roadmap.query(cspace, start, goal, search, &mut roadmap.rng).map_err(|e: NoPath| e.to_string())
+}
+
+/// Checks a hand-given path (start first): every waypoint and segment free.
+pub(crate) fn check(cspace: &CSpace, waypoints: &[JointPos]) -> Result<Path, String> {
+    PathPlan::check(cspace, waypoints.to_vec()).map_err(|e| e.to_string())
+}
