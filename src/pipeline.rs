@@ -244,14 +244,13 @@ pub fn plan(
         progress.start("figures", Some(2 + 2 * per_query_figs.len() as u64));
         let t = Instant::now();
         let title = scene.spec.name.clone().unwrap_or_else(|| scene.path.display().to_string());
-        let stats = &roadmap.stats;
         figures::render(
             &mut staging,
             "cspace",
             &CSpaceFigure {
                 cspace: &cspace,
-                nodes: &stats.node_list,
-                edges: &stats.edge_list,
+                nodes: roadmap.prm().nodes(),
+                edges: roadmap.prm().edges(),
                 queries: marks,
                 title: format!(
                     "C-space ({}, {}°): {title}",

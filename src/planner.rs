@@ -22,35 +22,25 @@ pub struct Roadmap {
     pub stats: RoadmapStats,
 }
 
-/// Roadmap statistics (`summary.json` `roadmap`).
+/// Roadmap statistics (`summary.json` `roadmap`): prm's counts and the parameters they came from.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RoadmapStats {
-    /// Nodes placed.
-    pub nodes: usize,
-    /// Nodes asked for (`roadmap.nodes`).
-    pub requested: usize,
-    /// Undirected edges.
-    pub edges: usize,
-    /// Connected components (an isolated node is one).
-    pub components: usize,
-    /// Nodes in the largest component.
-    pub largest_component: usize,
-    /// Nodes without an edge.
-    pub isolated: usize,
-    /// Grid cells drawn to place the nodes.
-    pub draws: u64,
+    /// Nodes, edges, components, draws.
+    #[serde(flatten)]
+    pub counts: twolink_prm::RoadmapStats,
     /// The seed of the roadmap's generator (`roadmap.seed`).
     pub seed: u64,
     /// Neighbours per new node (`roadmap.neighbors`).
     pub neighbors: usize,
-    /// `"knn"` or `"prm-star"`.
-    pub connection: String,
-    /// Node positions (for the C-space figure; not written to summary.json).
-    #[serde(skip)]
-    pub node_list: Vec<JointPos>,
-    /// Edges as node index pairs (for the figure).
-    #[serde(skip)]
-    pub edge_list: Vec<[usize; 2]>,
+    /// How new nodes were connected.
+    pub connection: Connection,
+}
+
+impl Roadmap {
+    /// The planner's roadmap (nodes and edges for the C-space figure).
+    pub fn prm(&self) -> &PrmRoadmap {
+        &self.roadmap
+    }
 }
 
 /// The generator the queries draw from: the roadmap's seed on stream 1 (the build uses stream
@@ -62,24 +52,11 @@ fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
 }
 
 fn wrap(roadmap: PrmRoadmap, spec: &RoadmapSpec) -> Roadmap {
-    let s = *roadmap.stats();
     let stats = RoadmapStats {
-        nodes: s.nodes,
-        requested: s.requested,
-        edges: s.edges,
-        components: s.components,
-        largest_component: s.largest_component,
-        isolated: s.isolated,
-        draws: s.draws,
+        counts: *roadmap.stats(),
         seed: spec.seed,
         neighbors: spec.neighbors,
-        connection: match spec.connection {
-            Connection::Knn => "knn",
-            Connection::PrmStar => "prm-star",
-        }
-        .into(),
-        node_list: roadmap.nodes().to_vec(),
-        edge_list: roadmap.edges().iter().map(|&[a, b]| [a as usize, b as usize]).collect(),
+        connection: spec.connection,
     };
     Roadmap { roadmap, rng: query_rng(spec), stats }
 }

@@ -137,7 +137,7 @@ fn the_default_scene_runs_with_the_plant_and_logs() {
     assert!(s.queries[0].found, "{:?}", s.queries[0].reason);
     assert_eq!(s.queries[0].source.as_deref(), Some("astar"));
     assert!(s.queries[0].waypoints_rad.len() >= 3, "the path must bend around the bottle");
-    assert!(s.roadmap.stats.nodes == 1000 && s.roadmap.stats.edges > 0);
+    assert!(s.roadmap.stats.counts.nodes == 1000 && s.roadmap.stats.counts.edges > 0);
     for q in s.queries.iter().filter(|q| q.found) {
         check_run(
             &out,
@@ -271,8 +271,8 @@ fn a_saved_roadmap_is_reused_and_gives_the_same_answers() {
     let (_b, s2, _, _) = run(None, &["--no-sim", "--no-figures", "--roadmap", saved.to_str().unwrap()]);
     assert_eq!(s2.roadmap.loaded_from.as_deref(), saved.to_str());
     assert_eq!(
-        (s1.roadmap.stats.nodes, s1.roadmap.stats.edges),
-        (s2.roadmap.stats.nodes, s2.roadmap.stats.edges)
+        (s1.roadmap.stats.counts.nodes, s1.roadmap.stats.counts.edges),
+        (s2.roadmap.stats.counts.nodes, s2.roadmap.stats.counts.edges)
     );
     assert_eq!(s1.queries[0].waypoints_rad, s2.queries[0].waypoints_rad);
     // on another scene it is refused as bad input

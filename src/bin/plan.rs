@@ -231,7 +231,7 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     let loaded = s.roadmap.loaded_from.as_ref().map(|p| format!(", loaded from {p}")).unwrap_or_default();
     println!(
         "roadmap: {} nodes, {} edges, {} components, seed {}{loaded} ({:.0} ms)",
-        r.nodes, r.edges, r.components, r.seed, s.timing_ms.roadmap
+        r.counts.nodes, r.counts.edges, r.counts.components, r.seed, s.timing_ms.roadmap
     );
     for q in &s.queries {
         let name = q.name.as_ref().map(|n| format!(" ({n})")).unwrap_or_default();

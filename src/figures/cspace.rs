@@ -23,7 +23,7 @@ pub(crate) struct QueryMarks {
 pub(crate) struct CSpaceFigure<'a> {
     pub cspace: &'a CSpace,
     pub nodes: &'a [JointPos],
-    pub edges: &'a [[usize; 2]],
+    pub edges: &'a [[u32; 2]],
     pub queries: Vec<QueryMarks>,
     pub title: String,
 }
@@ -89,7 +89,7 @@ impl Figure for CSpaceFigure<'_> {
         // roadmap
         let edge_style = RGBColor(150, 180, 220).stroke_width(1);
         chart.draw_series(self.edges.iter().filter_map(|&[a, b]| {
-            let (a, b) = (self.nodes.get(a)?, self.nodes.get(b)?);
+            let (a, b) = (self.nodes.get(a as usize)?, self.nodes.get(b as usize)?);
             Some(PathElement::new(vec![deg(*a), deg(*b)], edge_style))
         }))?;
         if !self.nodes.is_empty() {

@@ -15,7 +15,7 @@
 //! [`Roadmap::load`](crate::Roadmap::load) refuse another scene.
 
 use rand::{Rng, RngExt};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use twolink_cspace::CSpace;
 use twolink_kin::{JointMetric, JointPos};
 
@@ -24,7 +24,7 @@ use crate::spec::RoadmapParams;
 use crate::{Error, Result};
 
 /// Counts that describe a roadmap.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RoadmapStats {
     /// Nodes placed.
     pub nodes: usize,
