@@ -1,0 +1,311 @@
+//! `twolink.Roadmap`, `twolink.Path`, `plan_grid` and `check_path`: `twolink-prm`'s seeded
+//! roadmap, its queries (A* or the thesis' random walk, shortcutting), the 8-connected grid
+//! planner and the check of a hand-given path. Every returned path has passed prm's checks:
+//! each waypoint free, each segment accepted by the C-space's supercover check.
+
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+use twolink_kin::{JointMetric, JointPos};
+use twolink_prm::{PathPlan, Roadmap as PrmRoadmap, RoadmapParams, SearchParams, plan_grid as prm_plan_grid};
+
+use crate::convert::{self, array_joints, joint, pair, pair_list, positive_count};
+use crate::cspace::CSpace;
+use crate::entry::{enter, guard};
+use crate::errors::Error;
+
+/// A probabilistic roadmap on a C-space (built once, queried many times).
+#[pyclass(frozen, module = "twolink")]
+#[derive(Clone, Debug)]
+pub struct Roadmap {
+    inner: Arc<PrmRoadmap>,
+    seed: u64,
+}
+
+/// A collision-free path: waypoints joined by straight joint-space segments, start first, goal
+/// last.
+#[pyclass(frozen, module = "twolink")]
+#[derive(Clone, Debug)]
+pub struct Path {
+    inner: PathPlan,
+}
+
+/// The generator of a query: `seed` on stream 1, as the `plan` pipeline draws its queries (the
+/// roadmap is built on stream 0).
+fn query_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1);
+    rng
+}
+
+fn metric(weights: Option<&Bound<'_, PyAny>>) -> PyResult<JointMetric> {
+    match weights.filter(|w| !w.is_none()) {
+        None => Ok(JointMetric::default()),
+        Some(w) => {
+            let w = pair(w, "joint_weights")?;
+            guard(|| {
+                JointMetric::new(w).map_err(|_| {
+                    Error::Parameter(format!("joint_weights = {w:?} must be two positive finite numbers"))
+                })
+            })
+        }
+    }
+}
+
+/// Search parameters from the keyword arguments of `query` (the `[search]` table's fields).
+#[allow(clippy::too_many_arguments)]
+fn search_params(
+    method: &str,
+    cost: &str,
+    shortcut: bool,
+    walks: Option<&Bound<'_, PyAny>>,
+    walk_steps: Option<&Bound<'_, PyAny>>,
+    walk_edges: Option<&Bound<'_, PyAny>>,
+) -> PyResult<SearchParams> {
+    let d = SearchParams::default();
+    let n = |o: Option<&Bound<'_, PyAny>>, name: &str, default: usize| {
+        o.map(|o| positive_count(o, name)).transpose().map(|v| v.unwrap_or(default))
+    };
+    let p = SearchParams {
+        method: convert::choice(method, "method")?,
+        cost: convert::choice(cost, "cost")?,
+        shortcut,
+        walks: n(walks, "walks", d.walks)?,
+        walk_steps: n(walk_steps, "walk_steps", d.walk_steps)?,
+        walk_edges: n(walk_edges, "walk_edges", d.walk_edges)?,
+    };
+    guard(|| Ok(p.validate()?))?;
+    Ok(p)
+}
+
+#[pymethods]
+impl Roadmap {
+    /// Builds a roadmap on `cs` (the thesis' `Init`, seeded: the same seed gives the same
+    /// roadmap). The GIL is released meanwhile.
+    #[staticmethod]
+    #[pyo3(signature = (cs, *, nodes = None, neighbors = None, seed = None, connection = "knn",
+                        joint_weights = None, max_draws = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        py: Python<'_>,
+        cs: PyRef<'_, CSpace>,
+        nodes: Option<&Bound<'_, PyAny>>,
+        neighbors: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+        connection: &str,
+        joint_weights: Option<&Bound<'_, PyAny>>,
+        max_draws: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Roadmap> {
+        let d = RoadmapParams::default();
+        let params = RoadmapParams {
+            nodes: nodes.map(|o| positive_count(o, "nodes")).transpose()?.unwrap_or(d.nodes),
+            neighbors: neighbors.map(|o| positive_count(o, "neighbors")).transpose()?.unwrap_or(d.neighbors),
+            connection: convert::choice(connection, "connection")?,
+            metric: metric(joint_weights)?,
+            max_draws: max_draws
+                .filter(|o| !o.is_none())
+                .map(|o| convert::count(o, "max_draws"))
+                .transpose()?,
+        };
+        let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(1);
+        let cs = Arc::clone(&cs.inner);
+        enter(py, move || {
+            let rm = PrmRoadmap::build(&cs, &params, &mut ChaCha8Rng::seed_from_u64(seed))?;
+            Ok(Roadmap { inner: Arc::new(rm), seed })
+        })
+    }
+
+    /// Reads a roadmap saved by `save` for use on `cs` (refused when it was built on another
+    /// scene). A missing file raises `FileNotFoundError`.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: &Bound<'_, PyAny>, cs: PyRef<'_, CSpace>) -> PyResult<Roadmap> {
+        let path = convert::path(path, "path")?;
+        let cs = Arc::clone(&cs.inner);
+        enter(py, move || {
+            if let Err(error) = std::fs::metadata(&path) {
+                return Err(Error::Io { path, error });
+            }
+            Ok(Roadmap { inner: Arc::new(PrmRoadmap::load(&path, &cs)?), seed: 1 })
+        })
+    }
+
+    /// Writes the roadmap to `path` (JSON, tied to the C-space's fingerprint).
+    fn save(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
+        let path = convert::path(path, "path")?;
+        let rm = Arc::clone(&self.inner);
+        enter(py, move || Ok(rm.save(&path)?))
+    }
+
+    /// Counts: `nodes`, `requested`, `edges`, `components`, `largest_component`, `isolated`,
+    /// `draws`, and the parameters `neighbors`, `connection`, `seed`.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = convert::to_py(py, self.inner.stats())?;
+        let dict = d.cast::<PyDict>()?;
+        let p = self.inner.params();
+        dict.set_item("neighbors", p.neighbors)?;
+        dict.set_item("connection", convert::name_of(&p.connection))?;
+        dict.set_item("seed", self.seed)?;
+        Ok(d)
+    }
+
+    /// Node positions (free cell centres) in the order they were placed, `(n, 2)` radians.
+    #[getter]
+    fn nodes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_joints(py, self.inner.nodes())
+    }
+
+    /// Edges as node index pairs `(e, 2)`, `a < b`, sorted (int64).
+    #[getter]
+    fn edges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let e = self.inner.edges();
+        let flat: Vec<i64> = e.iter().flat_map(|&[a, b]| [i64::from(a), i64::from(b)]).collect();
+        let a = numpy::ndarray::Array2::from_shape_vec((e.len(), 2), flat)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        Ok(numpy::IntoPyArray::into_pyarray(a, py))
+    }
+
+    /// Plans a path from `start` to `goal`: `method` `"astar"` (optimal on the roadmap for the
+    /// cost), `"random-walk"` (the thesis' search, drawing from `seed`) or `"grid"` (the grid
+    /// planner); `cost` `"joint"` or `"tip"`; shortcut the result. Raises `NoPathError` (or
+    /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
+    /// is released meanwhile.
+    #[pyo3(signature = (cs, start, goal, *, method = "astar", cost = "joint", shortcut = true, seed = None,
+                        walks = None, walk_steps = None, walk_edges = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn query(
+        &self,
+        py: Python<'_>,
+        cs: PyRef<'_, CSpace>,
+        start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        method: &str,
+        cost: &str,
+        shortcut: bool,
+        seed: Option<&Bound<'_, PyAny>>,
+        walks: Option<&Bound<'_, PyAny>>,
+        walk_steps: Option<&Bound<'_, PyAny>>,
+        walk_edges: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Path> {
+        let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
+        let params = search_params(method, cost, shortcut, walks, walk_steps, walk_edges)?;
+        let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(self.seed);
+        let (rm, cs) = (&*self.inner, &*cs.inner);
+        enter(py, move || {
+            let p = rm.query(cs, start, goal, &params, &mut query_rng(seed))?;
+            Ok(Path { inner: p })
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.stats();
+        format!("Roadmap(nodes={}, edges={}, components={})", s.nodes, s.edges, s.components)
+    }
+}
+
+#[pymethods]
+impl Path {
+    /// The waypoints `(m, 2)`, radians: start first, goal last.
+    #[getter]
+    fn waypoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_joints(py, &self.inner.waypoints)
+    }
+
+    /// The path before shortcutting `(k, 2)` (for a grid path: cell by cell, straight runs
+    /// merged).
+    #[getter]
+    fn raw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_joints(py, &self.inner.raw)
+    }
+
+    /// Joint-space length of the waypoints (unit weights), radians.
+    #[getter]
+    fn joint_length_rad(&self) -> f64 {
+        self.inner.joint_length_rad
+    }
+
+    /// Length of the tip's path along the waypoints, metres.
+    #[getter]
+    fn tip_length_m(&self) -> f64 {
+        self.inner.tip_length_m
+    }
+
+    /// Number of straight segments (waypoints − 1).
+    #[getter]
+    fn segments(&self) -> usize {
+        self.inner.segments()
+    }
+
+    /// What produced it: `"astar"`, `"random-walk"`, `"grid"` or `"given"`.
+    #[getter]
+    fn source(&self) -> String {
+        convert::name_of(&self.inner.source)
+    }
+
+    /// The start, `(2,)` radians.
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::array_pair(py, self.inner.waypoints.first().copied().unwrap_or_default().to_array())
+    }
+
+    /// The goal, `(2,)` radians.
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::array_pair(py, self.inner.waypoints.last().copied().unwrap_or_default().to_array())
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.waypoints.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Path(source={:?}, segments={}, joint_length_rad={:.4}, tip_length_m={:.4})",
+            self.source(),
+            self.inner.segments(),
+            self.inner.joint_length_rad,
+            self.inner.tip_length_m
+        )
+    }
+}
+
+impl Path {
+    /// The waypoints.
+    pub(crate) fn waypoints_vec(&self) -> &[JointPos] {
+        &self.inner.waypoints
+    }
+}
+
+/// A* on the C-space grid itself, 8-connected (the resolution-complete planner: it finds a path
+/// whenever the grid has one), then shortcut. Raises `NoPathError`/`CollisionError` saying why.
+#[pyfunction]
+#[pyo3(signature = (cs, start, goal, *, cost = "joint", shortcut = true, joint_weights = None))]
+pub fn plan_grid(
+    py: Python<'_>,
+    cs: PyRef<'_, CSpace>,
+    start: &Bound<'_, PyAny>,
+    goal: &Bound<'_, PyAny>,
+    cost: &str,
+    shortcut: bool,
+    joint_weights: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Path> {
+    let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
+    let params = SearchParams { cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
+    let metric = metric(joint_weights)?;
+    let cs = &*cs.inner;
+    enter(py, move || Ok(Path { inner: prm_plan_grid(cs, &metric, start, goal, &params)? }))
+}
+
+/// Checks a path given by hand (`(m, 2)` radians, start first, goal last) as a planned one is
+/// checked; returns it measured, or raises `CollisionError` naming the waypoint or segment and
+/// what it hits.
+#[pyfunction]
+pub fn check_path(py: Python<'_>, cs: PyRef<'_, CSpace>, waypoints: &Bound<'_, PyAny>) -> PyResult<Path> {
+    let w: Vec<JointPos> = pair_list(waypoints, "waypoints")?.into_iter().map(joint).collect();
+    let cs = &*cs.inner;
+    enter(py, move || Ok(Path { inner: PathPlan::check(cs, w)? }))
+}
