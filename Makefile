@@ -1,9 +1,10 @@
 # The README's commands. Nothing beyond a Rust toolchain and Python 3 is assumed: the Python side
-# (pytest, mcap, numpy) is installed into a fresh venv under .venv.
+# (pytest, mcap, numpy, hypothesis, mypy) is installed into a fresh venv under .venv, and the
+# binding (crates/py) is built into it by pip, which fetches maturin as the build backend.
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: test test-rust test-python run
+.PHONY: test test-rust test-python python-binding bench-python run
 
 test: test-rust test-python
 
@@ -13,11 +14,25 @@ test-rust:
 $(VENV)/.ready: Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet pytest mcap numpy
+	$(PY) -m pip install --quiet pytest mcap numpy hypothesis mypy
 	touch $@
 
-test-python: $(VENV)/.ready
-	$(PY) -m pytest -q crates/sim/tests/python tests/python
+# The wheel of crates/py in the dev profile, built into the workspace's target/ so that it reuses
+# what `cargo test` compiled; reinstalled on every run, so the tests see the current source.
+python-binding: $(VENV)/.ready
+	MATURIN_PEP517_ARGS="--profile dev" $(PY) -m pip install --quiet --force-reinstall --no-deps ./crates/py
+
+test-python: python-binding
+	$(PY) -m mypy.stubtest twolink._twolink
+	$(PY) -m pytest -q crates/py/tests crates/sim/tests/python tests/python
+
+# The Python overhead of a roadmap query against criterion's prm/query_astar_shortcut: a release
+# wheel in its own venv (.venv-bench), then the timeit script.
+bench-python:
+	python3 -m venv .venv-bench
+	.venv-bench/bin/python -m pip install --quiet --upgrade pip
+	.venv-bench/bin/python -m pip install --quiet --force-reinstall ./crates/py
+	.venv-bench/bin/python crates/py/bench/query_overhead.py
 
 # The README's first command: the default scene into out/.
 run:

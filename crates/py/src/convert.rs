@@ -196,24 +196,29 @@ fn number(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     })
 }
 
-/// A non-negative integer (a Python int or a numpy integer).
-pub fn count(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
+/// An integer (a Python int or a numpy integer; not a bool, not a float).
+fn integer(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<i128> {
     if ob.is_instance_of::<pyo3::types::PyBool>() {
         return Err(type_error(name, "an integer", ob));
     }
-    let v = ob.extract::<i128>().map_err(|e| {
+    ob.extract::<i128>().map_err(|e| {
         if e.is_instance_of::<PyOverflowError>(ob.py()) {
             value_error(name, "an integer below 2**64", short_repr(ob))
         } else {
             type_error(name, "an integer", ob)
         }
-    })?;
+    })
+}
+
+/// A non-negative integer below 2**64 (seeds, indices).
+pub fn count(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
+    let v = integer(ob, name)?;
     u64::try_from(v).map_err(|_| value_error(name, "a non-negative integer below 2**64", v))
 }
 
-/// A count that must fit a `usize` and be at least 1.
+/// An integer of at least 1 (nodes, neighbours, walks).
 pub fn positive_count(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
-    let v = count(ob, name)?;
+    let v = integer(ob, name)?;
     match usize::try_from(v) {
         Ok(n) if n >= 1 => Ok(n),
         _ => Err(value_error(name, "a positive integer", v)),

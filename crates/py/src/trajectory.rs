@@ -101,7 +101,7 @@ impl Trajectory {
     fn sample<'py>(&self, py: Python<'py>, t_s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         // a sequence or an array of at least one dimension is many times, anything else one
-        if t_s.len().is_err() {
+        if t_s.len().is_err() || t_s.is_instance_of::<pyo3::types::PyString>() {
             let t = real(t_s, "t_s")?;
             let s = guard(|| Ok(self.inner.sample(t)))?;
             d.set_item("t_s", s.t_s)?;

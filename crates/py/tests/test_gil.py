@@ -1,0 +1,78 @@
+"""The GIL is released during heavy calls: another Python thread keeps running.
+
+A ticker thread records the time of each of its iterations (it sleeps 1 ms between them). While
+the main thread is inside a call that holds the GIL, the ticker cannot run at all, so the middle
+of the call would see no ticks; with the GIL released it ticks throughout. The control test shows
+that the measurement does see a call that holds the GIL.
+"""
+
+import re
+import threading
+import time
+
+import pytest
+
+import twolink
+
+
+@pytest.fixture(scope="module")
+def fine_cs(clutter):
+    return twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.15).cspace()
+
+
+def ticks_during(call):
+    ticks = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    time.sleep(0.05)  # the ticker is running
+    start = time.perf_counter()
+    call()
+    end = time.perf_counter()
+    stop.set()
+    t.join()
+    margin = 0.1 * (end - start)
+    inside = [x for x in ticks if start + margin < x < end - margin]
+    return end - start, len(inside)
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["roadmap", "cspace", "grid"],
+)
+def test_heavy_calls_release_the_gil(name, clutter, clutter_cs, fine_cs):
+    fine = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.12)
+    q = clutter.queries[0]
+    # one long call each (many short calls would let the ticker run between them anyway)
+    calls = {
+        "roadmap": lambda: twolink.Roadmap.build(clutter_cs, nodes=20000),
+        "cspace": lambda: fine.cspace(),
+        "grid": lambda: twolink.plan_grid(fine_cs, q["start_rad"], q["goal_rad"]),
+    }
+    elapsed, inside = ticks_during(calls[name])
+    assert elapsed > 0.1, f"the call should take a while to measure anything ({elapsed:.3f} s)"
+    # 1 ms sleeps: dozens per 100 ms of call, where a held GIL allows none
+    assert inside >= max(5, elapsed * 20), f"{inside} ticks in {elapsed:.3f} s: the GIL was held"
+
+
+def test_the_measurement_sees_a_held_gil():
+    # a regular expression with catastrophic backtracking runs inside the re engine holding the
+    # GIL; the ticker stops while it runs
+    pattern = re.compile(r"(a|aa)+$")
+    n = 20
+    while True:  # calibrate: the time grows by about 1.6× per character
+        t = time.perf_counter()
+        pattern.match("a" * n + "b")
+        if time.perf_counter() - t > 0.1:
+            break
+        n += 1
+    text = "a" * (n + 3) + "b"  # about 0.4 s
+    elapsed, inside = ticks_during(lambda: pattern.match(text))
+    assert elapsed > 0.2, f"the control should take a while ({elapsed:.3f} s)"
+    assert inside <= 2, f"{inside} ticks while the GIL was held"

@@ -1,0 +1,22 @@
+"""examples/quickstart.py runs, and what it prints holds."""
+
+import subprocess
+import sys
+
+from mcap.reader import make_reader
+
+from conftest import REPO
+
+
+def test_quickstart_runs(tmp_path):
+    out = subprocess.run(
+        [sys.executable, str(REPO / "examples" / "quickstart.py"), str(tmp_path)],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    ).stdout
+    assert "the straight segment is free: False" in out and 'link 2 hits obstacles[0] (circle "bottle")' in out
+    assert "measured motion collision-free: True" in out
+    with open(tmp_path / "run.mcap", "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count > 10_000
