@@ -24,6 +24,7 @@ python-binding: $(VENV)/.ready
 
 test-python: python-binding
 	$(PY) -m mypy.stubtest twolink._twolink
+	$(PY) -m mypy --strict examples/quickstart.py crates/py/bench/query_overhead.py
 	$(PY) -m pytest -q crates/py/tests crates/sim/tests/python tests/python
 
 # The Python overhead of a roadmap query against criterion's prm/query_astar_shortcut: a release

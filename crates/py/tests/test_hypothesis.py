@@ -15,7 +15,8 @@ from hypothesis.extra import numpy as hnp
 import twolink
 
 ALLOWED = (ValueError, TypeError, twolink.TwolinkError)
-FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomized (every random test is seeded) and without a database folder
+FAST = settings(max_examples=60, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 
 special_floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 any_array = hnp.arrays(
@@ -148,7 +149,7 @@ def test_control(p, i, r, y, target, limits, aw):
     tolerant(twolink.step_metrics, r, y, target=target, initial=p)
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=15, deadline=None, derandomize=True, database=None)
 @given(plant=names, gains=names, seed=anything, arm=st.one_of(st.none(), anything))
 def test_simulate(world, plant, gains, seed, arm):
     short = twolink.Trajectory([[0.0, 0.0], [0.5, 0.5]], duration_s=0.05)
