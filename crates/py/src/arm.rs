@@ -189,20 +189,7 @@ impl Arm {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (q, qd, qdd) = (pairs(q, "q")?, pairs(qd, "qd")?, pairs(qdd, "qdd")?);
-        same_shape(&q, &[("qd", &qd), ("qdd", &qdd)])?;
-        let out = guard(|| {
-            Ok(q.as_slice()
-                .iter()
-                .zip(qd.as_slice())
-                .zip(qdd.as_slice())
-                .map(|((&q, &v), &a)| {
-                    let t = self.inner.inverse_dynamics(joint(q), Vector2::from(v), Vector2::from(a));
-                    [t.x, t.y]
-                })
-                .collect::<Vec<_>>())
-        })?;
-        Ok(pairs_out(py, &q, &out))
+        self.map_states(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")], KinArm::inverse_dynamics)
     }
 
     /// Joint accelerations `q̈ = M(q)⁻¹·(τ − C(q, q̇)·q̇)`, rad/s², shaped as `inverse_dynamics`.
@@ -213,20 +200,7 @@ impl Arm {
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (q, qd, tau) = (pairs(q, "q")?, pairs(qd, "qd")?, pairs(tau, "tau")?);
-        same_shape(&q, &[("qd", &qd), ("tau", &tau)])?;
-        let out = guard(|| {
-            Ok(q.as_slice()
-                .iter()
-                .zip(qd.as_slice())
-                .zip(tau.as_slice())
-                .map(|((&q, &v), &t)| {
-                    let a = self.inner.forward_dynamics(joint(q), Vector2::from(v), Vector2::from(t));
-                    [a.x, a.y]
-                })
-                .collect::<Vec<_>>())
-        })?;
-        Ok(pairs_out(py, &q, &out))
+        self.map_states(py, [(q, "q"), (qd, "qd"), (tau, "tau")], KinArm::forward_dynamics)
     }
 
     fn __repr__(&self) -> String {
@@ -244,6 +218,25 @@ impl Arm {
 }
 
 impl Arm {
+    /// `f(q, v, w)` row by row over three arrays of the same shape, (2,) or (n, 2).
+    fn map_states<'py>(
+        &self,
+        py: Python<'py>,
+        args: [(&Bound<'py, PyAny>, &str); 3],
+        f: fn(&KinArm, JointPos, Vector2, Vector2) -> Vector2,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let [q, v, w] =
+            [pairs(args[0].0, args[0].1)?, pairs(args[1].0, args[1].1)?, pairs(args[2].0, args[2].1)?];
+        same_shape(&q, &[(args[1].1, &v), (args[2].1, &w)])?;
+        let out = guard(|| {
+            let rows = q.as_slice().iter().zip(v.as_slice()).zip(w.as_slice());
+            Ok(rows
+                .map(|((&q, &v), &w)| f(&self.inner, joint(q), Vector2::from(v), Vector2::from(w)).into())
+                .collect::<Vec<[f64; 2]>>())
+        })?;
+        Ok(pairs_out(py, &q, &out))
+    }
+
     fn map_configs<'py>(
         &self,
         py: Python<'py>,

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use twolink_ctrl::{GainPreset, Pid as CtrlPid, PidOutput, PidParams, PidState, StepMetrics};
 
-use crate::convert::{self, count, real, real_or_inf, vector};
+use crate::convert::{self, count, py_dict, real, real_or_inf, vector};
 use crate::entry::guard;
 use crate::errors::Error;
 
@@ -19,13 +19,7 @@ pub struct Pid {
 }
 
 fn output_dict<'py>(py: Python<'py>, o: &PidOutput) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("u", o.u)?;
-    d.set_item("p", o.p)?;
-    d.set_item("i", o.i)?;
-    d.set_item("d", o.d)?;
-    d.set_item("saturated", o.saturated)?;
-    Ok(d)
+    Ok(py_dict!(py, "u" => o.u, "p" => o.p, "i" => o.i, "d" => o.d, "saturated" => o.saturated))
 }
 
 fn opt_real(ob: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
@@ -133,14 +127,14 @@ impl Pid {
             return Err(convert::value_error("y", &format!("{} values (as r)", r.len()), y.len()));
         }
         let outs = guard(|| Ok(r.iter().zip(&y).map(|(&r, &y)| self.inner.step(r, y)).collect::<Vec<_>>()))?;
-        let d = PyDict::new(py);
         let col = |f: fn(&PidOutput) -> f64| numpy::PyArray1::from_vec(py, outs.iter().map(f).collect());
-        d.set_item("u", col(|o| o.u))?;
-        d.set_item("p", col(|o| o.p))?;
-        d.set_item("i", col(|o| o.i))?;
-        d.set_item("d", col(|o| o.d))?;
-        d.set_item("saturated", numpy::PyArray1::from_vec(py, outs.iter().map(|o| o.saturated).collect()))?;
-        Ok(d)
+        Ok(py_dict!(py,
+            "u" => col(|o| o.u),
+            "p" => col(|o| o.p),
+            "i" => col(|o| o.i),
+            "d" => col(|o| o.d),
+            "saturated" => numpy::PyArray1::from_vec(py, outs.iter().map(|o| o.saturated).collect()),
+        ))
     }
 
     /// Resets the states to their initial conditions.
@@ -152,10 +146,7 @@ impl Pid {
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.state();
-        let d = PyDict::new(py);
-        d.set_item("integrator", s.integrator)?;
-        d.set_item("filter", s.filter)?;
-        Ok(d)
+        Ok(py_dict!(py, "integrator" => s.integrator, "filter" => s.filter))
     }
 
     /// Overwrites the states.
@@ -228,16 +219,16 @@ pub fn step_metrics<'py>(
     let target = real(target, "target")?;
     let initial = opt_real(initial, "initial", 0.0)?;
     let m = guard(|| StepMetrics::from_response(&t, &v, initial, target).map_err(Error::from))?;
-    let d = PyDict::new(py);
-    d.set_item("initial", m.initial)?;
-    d.set_item("target", m.target)?;
-    d.set_item("final_value", m.final_value)?;
-    d.set_item("overshoot_pct", m.overshoot_pct)?;
-    d.set_item("peak_time_s", m.peak_time_s)?;
-    d.set_item("rise_time_s", m.rise_time_s)?;
-    d.set_item("settling_time_2pct_s", m.settling_time_2pct_s)?;
-    d.set_item("settling_time_1pct_s", m.settling_time_1pct_s)?;
-    d.set_item("steady_state_error", m.steady_state_error)?;
-    d.set_item("iae", m.iae)?;
-    Ok(d)
+    Ok(py_dict!(py,
+        "initial" => m.initial,
+        "target" => m.target,
+        "final_value" => m.final_value,
+        "overshoot_pct" => m.overshoot_pct,
+        "peak_time_s" => m.peak_time_s,
+        "rise_time_s" => m.rise_time_s,
+        "settling_time_2pct_s" => m.settling_time_2pct_s,
+        "settling_time_1pct_s" => m.settling_time_1pct_s,
+        "steady_state_error" => m.steady_state_error,
+        "iae" => m.iae,
+    ))
 }

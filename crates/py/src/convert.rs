@@ -296,6 +296,16 @@ pub fn bools_out<'py>(py: Python<'py>, shape: &Pairs, out: Vec<bool>) -> PyResul
     })
 }
 
+/// A dict from `key => value` pairs: `py_dict!(py, "u" => out.u, "saturated" => out.saturated)`.
+macro_rules! py_dict {
+    ($py:expr, $($key:literal => $value:expr),+ $(,)?) => {{
+        let d = pyo3::types::PyDict::new($py);
+        $(pyo3::types::PyDictMethods::set_item(&d, $key, $value)?;)+
+        d
+    }};
+}
+pub(crate) use py_dict;
+
 /// A JSON value (a serde-serialised crate struct) as Python objects: objects → dicts, arrays →
 /// lists, numbers → int/float, null → None.
 pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {

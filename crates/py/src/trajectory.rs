@@ -9,7 +9,7 @@ use twolink_ctrl::{Sample, Table, TorqueProfile, Trajectory as CtrlTrajectory, T
 use twolink_kin::JointPos;
 
 use crate::arm::Arm;
-use crate::convert::{self, array_joints, array_pair, joint, pair, pair_list, real};
+use crate::convert::{self, array_joints, array_pair, joint, pair, pair_list, py_dict, real};
 use crate::entry::{enter, guard};
 use crate::roadmap::Path;
 
@@ -99,27 +99,28 @@ impl Trajectory {
     /// The reference at `t_s` (any time: the start before 0, the goal after the motion): a dict
     /// `t_s`, `q`, `qd`, `qdd`; a scalar time gives (2,) arrays, an array of n times (n, 2).
     fn sample<'py>(&self, py: Python<'py>, t_s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
         // a sequence or an array of at least one dimension is many times, anything else one
         if t_s.len().is_err() || t_s.is_instance_of::<pyo3::types::PyString>() {
             let t = real(t_s, "t_s")?;
             let s = guard(|| Ok(self.inner.sample(t)))?;
-            d.set_item("t_s", s.t_s)?;
-            d.set_item("q", array_pair(py, s.q.to_array()))?;
-            d.set_item("qd", array_pair(py, [s.qd.x, s.qd.y]))?;
-            d.set_item("qdd", array_pair(py, [s.qdd.x, s.qdd.y]))?;
-            return Ok(d);
+            return Ok(py_dict!(py,
+                "t_s" => s.t_s,
+                "q" => array_pair(py, s.q.to_array()),
+                "qd" => array_pair(py, [s.qd.x, s.qd.y]),
+                "qdd" => array_pair(py, [s.qdd.x, s.qdd.y]),
+            ));
         }
         let times = convert::vector(t_s, "t_s")?;
         let traj = &self.inner;
         let samples = enter(py, move || Ok(times.iter().map(|&t| traj.sample(t)).collect::<Vec<_>>()))?;
         let q: Vec<JointPos> = samples.iter().map(|s| s.q).collect();
         let pairs = |f: fn(&Sample) -> [f64; 2]| samples.iter().map(f).collect::<Vec<_>>();
-        d.set_item("t_s", PyArray1::from_vec(py, samples.iter().map(|s| s.t_s).collect()))?;
-        d.set_item("q", array_joints(py, &q))?;
-        d.set_item("qd", convert::array_pairs(py, &pairs(|s| [s.qd.x, s.qd.y])))?;
-        d.set_item("qdd", convert::array_pairs(py, &pairs(|s| [s.qdd.x, s.qdd.y])))?;
-        Ok(d)
+        Ok(py_dict!(py,
+            "t_s" => PyArray1::from_vec(py, samples.iter().map(|s| s.t_s).collect()),
+            "q" => array_joints(py, &q),
+            "qd" => convert::array_pairs(py, &pairs(|s| [s.qd.x, s.qd.y])),
+            "qdd" => convert::array_pairs(py, &pairs(|s| [s.qdd.x, s.qdd.y])),
+        ))
     }
 
     /// The inverse-dynamics torques of `arm` along the table: a dict `t_s`, `tau1_nm`, `tau2_nm`.
