@@ -20,3 +20,12 @@ def test_quickstart_runs(tmp_path):
     assert "measured motion collision-free: True" in out
     with open(tmp_path / "run.mcap", "rb") as f:
         assert make_reader(f).get_summary().statistics.message_count > 10_000
+
+
+def test_readme_python_example_runs(tmp_path):
+    text = (REPO / "README.md").read_text()
+    start = text.index("```python\nimport numpy as np")
+    code = text[start + len("```python\n") : text.index("```", start + 10)]
+    (tmp_path / "scenes").symlink_to(REPO / "scenes")
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True, timeout=300)
+    assert (tmp_path / "run.mcap").exists() and (tmp_path / "out" / "summary.json").exists()
