@@ -46,6 +46,12 @@ def main() -> None:
     runs_l = [t / number for t in listed.repeat(repeat=15, number=number)]
     print(f"python: with list args median {statistics.median(runs_l) * 1e6:.1f} µs")
 
+    # the fixed cost of a call: converting the arguments, releasing the GIL, building the Path
+    trivial = timeit.Timer(lambda: rm.query(cs, start, start))
+    n_t, _ = trivial.autorange()
+    runs_t = [t / n_t for t in trivial.repeat(repeat=15, number=n_t)]
+    print(f"python: a query with start = goal (the fixed cost of the call) median {statistics.median(runs_t) * 1e6:.2f} µs")
+
     est = REPO / "target" / "criterion" / "prm_query_astar_shortcut" / "new" / "estimates.json"
     if est.exists():
         rust = json.loads(est.read_text())["median"]["point_estimate"] * 1e-9
