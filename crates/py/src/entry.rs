@@ -26,8 +26,9 @@ pub fn guard<T>(f: impl FnOnce() -> Result<T>) -> PyResult<T> {
 }
 
 fn caught<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
-    // The closures only read their inputs and build new values: nothing they share can be left
-    // half-modified by a panic, so asserting unwind safety is sound here.
+    // The closures read their inputs and build new values (a `Pid` step also advances its own
+    // two states): a panic can leave nothing shared in a broken state that a later call would
+    // trust, so asserting unwind safety is sound here.
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
         Err(payload) => {
