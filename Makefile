@@ -3,7 +3,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: test test-rust test-python run
+.PHONY: test test-rust test-python run peers
 
 test: test-rust test-python
 
@@ -22,3 +22,8 @@ test-python: $(VENV)/.ready
 # The README's first command: the default scene into out/.
 run:
 	cargo run --release --bin plan -- --out out
+
+# twolink against OMPL on scenes/peers (docs/benchmarks.md, "Against OMPL"): its own venv with
+# OMPL's wheel and the twolink wheel, about 5 minutes; not part of `make test`.
+peers:
+	benches/peers/run.sh
