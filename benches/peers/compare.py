@@ -6,8 +6,9 @@ For every scene in ``scenes/peers/`` and every query with a joint goal, in one p
 * **twolink**: the scene's C-space (``Scene.cspace()``), ``Roadmap.build`` (1000 nodes, K = 15,
   seed 1), then ``Roadmap.query`` (A*, joint-space cost, shortcut), timed as build and query;
   and ``plan_grid`` (A* on the 8-connected grid, shortcut), twolink's resolution-complete planner.
-* **OMPL** (the PyPI wheel's Python bindings): PRM (a roadmap of 1000 milestones, K = 15, built
-  once per scene and reused by its queries, as twolink's is), PRM* and RRTConnect (one planner per
+* **OMPL** (the PyPI wheel's Python bindings): PRM (a roadmap of 1000 milestones, K = 15, grown
+  by ``growRoadmap`` once per scene and reused by its queries, as twolink's is; each ``solve``
+  may grow and expand it further, as OMPL's PRM does), PRM* and RRTConnect (a fresh planner per
   query), each followed by ``SimpleSetup.simplifySolution()``, on ``RealVectorStateSpace(2)``
   bounded by the joint limits (no wrap-around), with a Python state validity checker on the same
   geometry in three variants:
@@ -392,8 +393,12 @@ def run_scene(path: Path, args, costs_out: dict) -> dict:
         osp.set_query(queries[0]["start_rad"], queries[0]["goal_rad"])
         osp.ss.setup()
         c0 = counter[0]
+        # the roadmap as twolink's is built: uniform samples, each joined to its K nearest by
+        # checked straight motions (PRM's growRoadmap; solve() later also grows and expands it);
+        # re-seeded so that the build is the same in every run
+        ou.RNG.setSeed(args.seed)
         t0 = time.perf_counter()
-        prm.constructRoadmap(ob.PlannerTerminationCondition(lambda: prm.milestoneCount() >= args.nodes))
+        prm.growRoadmapPtc(ob.PlannerTerminationCondition(lambda: prm.milestoneCount() >= args.nodes))
         build_ms = (time.perf_counter() - t0) * 1e3
         res["ompl_build"][f"PRM/{vname}"] = {
             "build_ms": build_ms,
@@ -412,6 +417,9 @@ def run_scene(path: Path, args, costs_out: dict) -> dict:
             judge(r, cs, limits, start, goal, grid_opt)
             qrec["runs"][f"PRM/{vname}"] = r
             for pname in ("PRMstar", "RRTConnect"):
+                # a fresh planner from a re-seeded generator: its samples do not depend on what
+                # ran before (RNG.setSeed re-seeds the generator that seeds new RNG instances)
+                ou.RNG.setSeed(args.seed)
                 o2 = OmplSpace(limits, valid, step)
                 pl = make_planner(pname, o2.si, args.neighbors)
                 o2.ss.setPlanner(pl)
@@ -693,9 +701,11 @@ def main() -> int:
     ap.add_argument("--calibrate-on", default="clutter", help="scene used to measure the callback costs")
     args = ap.parse_args()
 
-    # OMPL's seed is global and must be set before any planner or sampler exists
+    # OMPL's seed is global: it seeds the generator that seeds each new RNG instance. It is set
+    # again before each new planner, which OMPL reports as an error ("random number generation
+    # already started"): hence no OMPL log at all (the planner status is recorded per query)
+    ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(args.seed)
-    ou.setLogLevel(ou.LOG_ERROR)
     scenes = args.scenes or sorted((ROOT / "scenes/peers").glob("*.toml"))
     scenes = [p.resolve() for p in scenes]
     args.out.mkdir(parents=True, exist_ok=True)
