@@ -245,7 +245,13 @@ def grid_query(cs, start, goal, shortcut: bool) -> dict:
 # --- the overhead of a Python callback ---------------------------------------------------------
 
 
-def callback_costs(cs, limits: np.ndarray, reps: int = 200_000) -> dict:
+def callback_costs(cs, limits: np.ndarray) -> dict:
+    """The best of three measurements of each cost (the machine may be shared)."""
+    runs = [callback_costs_once(cs, limits) for _ in range(3)]
+    return {k: min(r[k] for r in runs) for k in runs[0]}
+
+
+def callback_costs_once(cs, limits: np.ndarray, reps: int = 200_000) -> dict:
     """ns per validity call as OMPL makes it, split into the C++ → Python crossing and the
     checker's Python body, and what the same check costs natively (no Python)."""
     rng = np.random.default_rng(0)
@@ -666,6 +672,34 @@ def overhead_table(results: list[dict], costs: dict) -> str:
     return "\n".join(lines)
 
 
+def head_to_head(rows: list[dict]) -> str:
+    """Each OMPL run against twolink (PRM + A*) on the queries both solved without collision:
+    where OMPL's path is shorter, and where it is faster (a single query from nothing)."""
+    by = {(r["scene"], r["query"], r["tool"]): r for r in rows}
+    lines = [
+        "| OMPL run | both solved, collision-free | OMPL shorter | length OMPL / twolink (median, min) | "
+        "OMPL faster, single query | OMPL faster than twolink's query alone |",
+        "|---|---|---|---|---|---|",
+    ]
+    for tool in tools()[2:]:
+        pairs = []
+        for (sc, q, t), r in by.items():
+            if t != tool:
+                continue
+            tl = by[(sc, q, "twolink")]
+            if r["found"] and not r["colliding"] and tl["found"] and not tl["colliding"]:
+                pairs.append((r, tl))
+        ratios = [r["length_rad"] / tl["length_rad"] for r, tl in pairs]
+        shorter = sum(x < 1 - 1e-9 for x in ratios)
+        faster = sum(r["single_query_ms"] < tl["single_query_ms"] for r, tl in pairs)
+        faster_q = sum(r["single_query_ms"] < tl["query_ms"] for r, tl in pairs)
+        lines.append(
+            f"| {tool.replace('/', ', ')} | {len(pairs)} | {shorter} | {fmt(median(ratios), '.3f')}, "
+            f"{fmt(min(ratios) if ratios else None, '.3f')} | {faster} | {faster_q} |"
+        )
+    return "\n".join(lines)
+
+
 def machine() -> dict:
     def sh(cmd):
         try:
@@ -687,6 +721,7 @@ def machine() -> dict:
         "commit": sh(["git", "rev-parse", "--short", "HEAD"]),
         "dirty": bool(sh(["git", "status", "--porcelain", "--untracked-files=no"])),
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "loadavg_1_5_15": list(os.getloadavg()),
     }
 
 
@@ -699,7 +734,17 @@ def main() -> int:
     ap.add_argument("--nodes", type=int, default=1000, help="roadmap nodes / PRM milestones")
     ap.add_argument("--neighbors", type=int, default=15, help="K for twolink and OMPL PRM")
     ap.add_argument("--calibrate-on", default="clutter", help="scene used to measure the callback costs")
+    ap.add_argument("--tables-from", type=Path, help="only re-make the tables of an earlier results.json")
     args = ap.parse_args()
+    if args.tables_from:
+        d = json.loads(args.tables_from.read_text())
+        costs = d["machine"]["callback_costs_ns"]
+        tables, rows = summarize(d["scenes"], costs)
+        tables += "\n\n" + head_to_head(rows)
+        if costs:
+            tables += "\n\n" + overhead_table(d["scenes"], costs)
+        print(tables)
+        return 0
 
     # OMPL's seed is global: it seeds the generator that seeds each new RNG instance. It is set
     # again before each new planner, which OMPL reports as an error ("random number generation
@@ -709,6 +754,7 @@ def main() -> int:
     scenes = args.scenes or sorted((ROOT / "scenes/peers").glob("*.toml"))
     scenes = [p.resolve() for p in scenes]
     args.out.mkdir(parents=True, exist_ok=True)
+    load_before = list(os.getloadavg())
     t_start = time.perf_counter()
     results, costs = [], {}
     for p in scenes:
@@ -729,10 +775,12 @@ def main() -> int:
             "motion_step_deg": math.degrees(MOTION_STEP_RAD),
             "dense_step_deg": math.degrees(DENSE_STEP_RAD),
             "wall_s": wall_s,
+            "loadavg_before": load_before,
             "callback_costs_ns": costs,
         }
     )
     tables, rows = summarize(results, costs)
+    tables += "\n\n" + head_to_head(rows)
     if costs:
         tables += "\n\n" + overhead_table(results, costs)
     (args.out / "results.json").write_text(json.dumps({"machine": info, "scenes": results}, indent=1))
