@@ -633,7 +633,7 @@ def overhead_table(results: list[dict], costs: dict) -> str:
     estimate of its time with the same check made natively. Solvable queries only."""
     lines = [
         "| OMPL run | checker | checker calls (median) | Python share (median) | median ms | "
-        "estimated ms without Python (median) | estimate × twolink, single query (median) |",
+        "estimated ms without Python (median) | estimate × twolink (its build; its build + query) |",
         "|---|---|---|---|---|---|---|",
     ]
     for stage in ["PRM build"] + list(PLANNERS):
