@@ -11,14 +11,15 @@ test: test-rust test-python
 test-rust:
 	cargo test --locked
 
-$(VENV)/.ready: Makefile
+$(VENV)/.ready: Makefile crates/py/requirements-test.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet pytest mcap numpy hypothesis mypy
+	$(PY) -m pip install --quiet -r crates/py/requirements-test.txt
 	touch $@
 
 # The wheel of crates/py in the dev profile, built into the workspace's target/ so that it reuses
-# what `cargo test` compiled; reinstalled on every run, so the tests see the current source.
+# what `cargo test` compiled (the two builds resolve the same dependency features: see the
+# comments in crates/py/Cargo.toml); reinstalled on every run, so the tests see the current source.
 python-binding: $(VENV)/.ready
 	MATURIN_PEP517_ARGS="--profile dev" $(PY) -m pip install --quiet --force-reinstall --no-deps ./crates/py
 

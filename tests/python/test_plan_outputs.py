@@ -1,11 +1,14 @@
 """Reads the outputs of the `plan` binary with the tools their users have: numpy for cspace.npy
 and the CSVs, the `mcap` package for the run logs.
 
-The test runs `cargo run --bin plan` (a debug build) on the committed thesis scene, whose second
-query is the thesis' own path given by hand, into pytest's tmp_path.
+The test runs the debug `plan` binary on the committed thesis scene, whose second query is the
+thesis' own path given by hand, into pytest's tmp_path. It takes the binary `cargo test` built
+(`cargo test --no-run` first, a no-op after `cargo test`): `cargo run --bin plan` would resolve
+the dependencies' features without the dev-dependencies and compile the whole tree again.
 """
 
 import json
+import os
 import pathlib
 import subprocess
 
@@ -19,8 +22,10 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
     out = tmp_path_factory.mktemp("plan") / "out"
+    subprocess.run(["cargo", "test", "--quiet", "--locked", "--no-run"], cwd=REPO, check=True)
+    plan = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "debug" / "plan"
     subprocess.run(
-        ["cargo", "run", "--quiet", "--bin", "plan", "--", "scenes/thesis-boxes.toml", "--out", str(out), "--no-svg", "--quiet"],
+        [plan, "scenes/thesis-boxes.toml", "--out", str(out), "--no-svg", "--quiet"],
         cwd=REPO,
         check=True,
     )

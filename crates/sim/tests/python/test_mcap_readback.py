@@ -1,11 +1,14 @@
 """Reads a twolink-sim MCAP log back with the Python `mcap` package.
 
 The log is written by the Rust example `write_log` (crates/sim/examples/write_log.rs): the
-thesis' lab path on the lab plant, 2 s of simulated time at 1 kHz. The test runs it with
-`cargo run` (a debug build; the first run compiles the example), into pytest's tmp_path.
+thesis' lab path on the lab plant, 2 s of simulated time at 1 kHz, into pytest's tmp_path. The
+test runs the debug build `cargo test` made of the example (`cargo test --no-run` at the
+workspace root first, a no-op after `cargo test`): `cargo run -p twolink-sim --example` would
+resolve the dependencies' features for twolink-sim alone and compile the tree again.
 """
 
 import json
+import os
 import pathlib
 import subprocess
 
@@ -30,8 +33,10 @@ EXPECTED = {
 @pytest.fixture(scope="module")
 def log(tmp_path_factory):
     path = tmp_path_factory.mktemp("mcap") / "run_0.mcap"
+    subprocess.run(["cargo", "test", "--quiet", "--locked", "--no-run"], cwd=REPO, check=True)
+    write_log = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "debug" / "examples" / "write_log"
     out = subprocess.run(
-        ["cargo", "run", "--quiet", "-p", "twolink-sim", "--example", "write_log", "--", str(path), str(DURATION_S)],
+        [write_log, str(path), str(DURATION_S)],
         cwd=REPO,
         check=True,
         capture_output=True,
