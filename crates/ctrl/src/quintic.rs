@@ -135,6 +135,8 @@ impl Coefficients {
 /// exact: `q0`/`qf` with zero velocity and acceleration.
 ///
 /// `duration_s` must be positive (a zero-length segment is never evaluated by [`crate::Trajectory`]).
+/// The ends and a joint that does not move are exact for every positive duration, however short
+/// (even when `Δ/T` or `1/T²` is beyond `f64`, where the interior is not finite).
 ///
 /// ```
 /// use twolink_ctrl::quintic::rest_to_rest;
@@ -143,16 +145,28 @@ impl Coefficients {
 /// let mid = rest_to_rest(0.0, 1.0, 2.0, 1.0);
 /// assert_eq!(mid.q, 0.5);
 /// assert_eq!(mid.qd, 15.0 / 8.0 / 2.0); // the peak velocity 15Δ/(8T)
+/// // T² underflows to 0: still at rest at the start, and constant when not moving
+/// let start = rest_to_rest(0.0, 1.0, 1e-200, 0.0);
+/// assert_eq!((start.q, start.qd, start.qdd), (0.0, 0.0, 0.0));
+/// let still = rest_to_rest(2.0, 2.0, 1e-200, 0.5e-200);
+/// assert_eq!((still.q, still.qd, still.qdd), (2.0, 0.0, 0.0));
 /// ```
 #[inline]
 pub fn rest_to_rest(q0: f64, qf: f64, duration_s: f64, t_s: f64) -> JointState {
     let s = (t_s / duration_s).clamp(0.0, 1.0);
     let d = qf - q0;
+    // exact at both ends, and constant when the joint does not move (the products below would be
+    // ∞·0 when 1/T² overflows)
+    if d == 0.0 || s == 0.0 {
+        return JointState { q: q0, qd: 0.0, qdd: 0.0 };
+    }
+    if s == 1.0 {
+        return JointState { q: qf, qd: 0.0, qdd: 0.0 };
+    }
     let u = 1.0 - s;
     let p = s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
     JointState {
-        // exact at both ends, and constant when the joint does not move
-        q: if d == 0.0 { q0 } else { (1.0 - p) * q0 + p * qf },
+        q: (1.0 - p) * q0 + p * qf,
         qd: 30.0 * d / duration_s * (s * s * u * u),
         qdd: 60.0 * d / (duration_s * duration_s) * (s * u * (1.0 - 2.0 * s)),
     }

@@ -51,6 +51,19 @@ impl Segment {
     pub fn duration_s(&self) -> f64 {
         self.end_s - self.start_s
     }
+
+    /// True when either profile over this segment has finite velocities and accelerations: the
+    /// segment does not move, or it moves by a finite amount in a time `T > 0` with `|Δq|/T` and
+    /// `|Δq|/T²` (times the quintic's factors 30 and 60) finite.
+    fn representable(&self) -> bool {
+        let t = self.duration_s();
+        let d = self.to - self.from;
+        let fine = |dq: f64| {
+            let a = dq.abs();
+            a == 0.0 || (t > 0.0 && (30.0 * a / t).is_finite() && (60.0 * a / (t * t)).is_finite())
+        };
+        fine(d.q1) && fine(d.q2)
+    }
 }
 
 /// A timed joint reference. Build with [`Trajectory::new`]; then every query is infallible.
@@ -88,7 +101,9 @@ impl Trajectory {
     /// # Errors
     /// As [`TrajectorySpec::validate`]; [`Error::TooFewWaypoints`] for fewer than 2 waypoints;
     /// [`Error::NonFiniteWaypoint`]; [`Error::Invalid`] (field `trajectory.rate_hz`) when a
-    /// `limits` trajectory would need more than 10⁷ samples.
+    /// `limits` trajectory would need more than 10⁷ samples, or (field `trajectory.duration_s`)
+    /// when a segment that moves gets so little time, or moves so far, that its velocity or
+    /// acceleration is not a finite number (a `duration_s` of 1e-300 s, waypoints 1e308 rad apart).
     pub fn new(waypoints: &[JointPos], spec: &TrajectorySpec) -> Result<Self> {
         spec.validate()?;
         if waypoints.len() < 2 {
@@ -106,7 +121,11 @@ impl Trajectory {
         }
         let n = durations.len();
         if matches!(spec.timing, Timing::Equal | Timing::Distance) {
-            // the motion ends exactly at duration_s, not an ulp off
+            // the motion ends exactly at duration_s, not an ulp off; the sums before it may
+            // round past it (a last segment that does not move would get −1.8e-15 s)
+            for b in &mut bounds {
+                *b = b.min(spec.duration_s);
+            }
             bounds[n] = spec.duration_s;
         }
         let segments: Vec<Segment> = waypoints
@@ -114,6 +133,18 @@ impl Trajectory {
             .zip(bounds.windows(2))
             .map(|(w, b)| Segment { start_s: b[0], end_s: b[1], from: w[0], to: w[1] })
             .collect();
+        if let Some((index, seg)) = segments.iter().enumerate().find(|(_, s)| !s.representable()) {
+            return Err(Error::Invalid {
+                field: "trajectory.duration_s".into(),
+                problem: format!(
+                    "segment {index} from {} to {} would last {} s: too short (or too long a move) for \
+                     its velocity and acceleration to be finite numbers",
+                    seg.from,
+                    seg.to,
+                    seg.duration_s()
+                ),
+            });
+        }
         let duration_s = match spec.timing {
             Timing::Limits => bounds[n],
             _ => spec.duration_s,
@@ -172,7 +203,8 @@ impl Trajectory {
     }
 
     /// The sampled table at [`Trajectory::rate_hz`]: rows `t_k = k / rate_hz` for
-    /// `k = 0, 1, …, ⌈duration_s · rate_hz⌉`.
+    /// `k = 0, 1, …, ⌈duration_s · rate_hz⌉` ([`Trajectory::sample_count`] rows; the last one at
+    /// `duration_s` when the count rounded `duration_s · rate_hz` down by less than 1e-9).
     ///
     /// The first row is `t = 0` (the start pose), as in the thesis' `finalQ` tables, whose row
     /// `t = 0.001 s` holds the appendix 8.5 check values. The thesis' tables stop at
@@ -189,7 +221,10 @@ impl Trajectory {
         let mut out = Vec::with_capacity(rows);
         let mut prev_qd = Vector2::zeros();
         for k in 0..rows {
-            let mut s = self.sample(k as f64 / self.rate_hz);
+            let t = k as f64 / self.rate_hz;
+            // the last row is at duration_s at the latest, even when the row count rounded down
+            let t = if k + 1 == rows { t.max(self.duration_s) } else { t };
+            let mut s = self.sample(t);
             if self.profile == Profile::Linear {
                 s.qdd = (s.qd - prev_qd) * self.rate_hz;
                 prev_qd = s.qd;
@@ -200,11 +235,13 @@ impl Trajectory {
     }
 
     /// The number of rows of [`Trajectory::table`]: `⌈duration_s · rate_hz⌉ + 1` (a product within
-    /// 1e-9 of an integer counts as that integer).
+    /// 1e-9 of an integer counts as that integer), and at least 2 (the start and the goal) unless
+    /// the trajectory lasts 0 s (a `limits` trajectory that does not move: one row).
     pub fn sample_count(&self) -> usize {
         let x = self.duration_s * self.rate_hz;
         let r = x.round();
         let last = if (x - r).abs() <= 1e-9 * r.max(1.0) { r } else { x.ceil() };
+        let last = if self.duration_s > 0.0 { last.max(1.0) } else { last };
         last as usize + 1
     }
 
