@@ -221,7 +221,8 @@ impl PidParams {
     }
 }
 
-/// What one controller step produced. `u = sat(p + i + d)`.
+/// What one controller step produced. `u = sat(p + i + d)`: exactly `(p + d) + i` of the values
+/// reported, clamped to the output limits.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PidOutput {
     /// The (saturated) controller output.
@@ -232,7 +233,7 @@ pub struct PidOutput {
     pub i: f64,
     /// The derivative (filter) output `N·(D·(c·r − y) − filter)`.
     pub d: f64,
-    /// True when `p + i + d` was beyond an output limit (so `u` is the limit).
+    /// True when `(p + d) + i` was beyond an output limit (so `u` is the limit).
     pub saturated: bool,
 }
 
@@ -340,16 +341,19 @@ impl Pid {
         let pd = p + d;
 
         let w_free = k.i * (r - y);
-        let v_free = pd + x_i + self.g_i * w_free;
+        // the sum of the terms as reported (not `pd + x_i + g_i·w_free`, which rounds differently
+        // and could call an output beyond a limit unsaturated)
+        let i_free = x_i + self.g_i * w_free;
+        let v_free = pd + i_free;
         let (w, i, v) = if v_free > hi || v_free < lo {
             let limit = if v_free > hi { hi } else { lo };
             match k.anti_windup {
-                AntiWindup::None => (w_free, x_i + self.g_i * w_free, v_free),
+                AntiWindup::None => (w_free, i_free, v_free),
                 AntiWindup::Clamping => {
                     if w_free * (v_free - limit) > 0.0 {
                         (0.0, x_i, pd + x_i)
                     } else {
-                        (w_free, x_i + self.g_i * w_free, v_free)
+                        (w_free, i_free, v_free)
                     }
                 }
                 AntiWindup::BackCalculation => {
@@ -361,7 +365,7 @@ impl Pid {
                 }
             }
         } else {
-            (w_free, x_i + self.g_i * w_free, v_free)
+            (w_free, i_free, v_free)
         };
         let u = v.clamp(lo, hi);
 

@@ -619,6 +619,27 @@ fn the_table_ends_on_the_goal_even_when_its_row_count_rounds_down() {
     assert_eq!((last.t_s, last.q, last.qd), (1.0000000001, path[1], Vector2::zeros()));
 }
 
+#[test]
+fn pid_output_is_the_saturated_sum_of_the_terms_it_reports() {
+    // integrator 1 + (−1) = 0 and a derivative of −1e-20: the sum used to be taken as
+    // (−1e-20 + 1) − 1 = 0, "unsaturated", although p + i + d = −1e-20 is below the limit 0
+    let k = PidParams {
+        p: 0.0,
+        i: 1.0,
+        d: 0.0,
+        n: 1.0,
+        integrator_method: Discretization::BackwardEuler,
+        integrator_ic: 1.0,
+        filter_ic: 1e-20,
+        output_min: 0.0,
+        output_max: 10.0,
+        ..PidParams::default()
+    };
+    let o = Pid::new(k, 1.0).unwrap().step(0.0, 1.0);
+    assert_eq!((o.i, o.d), (0.0, -1e-20));
+    assert_eq!((o.u, o.saturated), (0.0, true));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Torque profiles and feed-forward
 
