@@ -8,7 +8,7 @@
 //! command units (divided by the plant's torque per unit), send the command to the plant, step the
 //! plant to `t_k+1`, and record everything ([`RunSample`]); with a log, write the step to it.
 
-use twolink_ctrl::{Pid, PidOutput, PidParams, Sample, Trajectory, feedforward};
+use twolink_ctrl::{MAX_SAMPLES, Pid, PidOutput, PidParams, Sample, Trajectory, feedforward};
 use twolink_kin::{Arm, JointPos, Vector2};
 
 use crate::{Error, McapLog, Plant, PlantParams, Result, Run, RunSample};
@@ -99,7 +99,8 @@ impl Default for RunOptions {
 /// ```
 ///
 /// # Errors
-/// [`Error::NonFinite`]/[`Error::OutOfRange`] for a bad duration or output gain, the plant's
+/// [`Error::NonFinite`]/[`Error::OutOfRange`] for a bad duration or output gain,
+/// [`Error::Invalid`] for a run of [`MAX_SAMPLES`] steps or more (10⁷: 2.8 h at 1 kHz), the plant's
 /// errors ([`Plant::new`]), a controller's ([`Error::Control`] with the joint and the field),
 /// [`Error::Diverged`], or the log's.
 pub fn run(
@@ -117,6 +118,16 @@ pub fn run(
     let start = opts.start.unwrap_or_else(|| reference.start());
     let mut plant = Plant::new(arm, plant, start)?;
     let dt = plant.params().step_s;
+    let steps = (opts.duration_s / dt).round();
+    if steps >= MAX_SAMPLES {
+        return Err(Error::Invalid {
+            field: "run.duration_s".into(),
+            problem: format!(
+                "{} s at plant.step_s = {dt} s would take {steps:e} steps, more than {MAX_SAMPLES:e}",
+                opts.duration_s
+            ),
+        });
+    }
     let mut pids: [Option<Pid>; 2] = [None, None];
     for (j, c) in joints.iter().enumerate() {
         if let JointControl::Pid(p) = c {

@@ -131,3 +131,16 @@ fn bad_run_options_name_the_field() {
         run(&Arm::sim(), &PlantParams::ideal(), &lab_path(), bad, &RunOptions::default(), None).unwrap_err();
     assert!(e.to_string().starts_with("joint1 controller: n = -1"), "{e}");
 }
+
+/// Found by fuzzing (`fuzz/fuzz_targets/control.rs`): a duration of 1e300 s overflowed the row
+/// count (a panic in debug builds, an allocation of usize::MAX rows in release); a run of 10⁷
+/// steps or more is now refused before the plant is stepped.
+#[test]
+fn a_run_beyond_ten_million_steps_is_refused() {
+    let reference = step(1, FRAC_PI_2);
+    for duration_s in [1e300, 1e4] {
+        let opts = RunOptions { duration_s, ..RunOptions::default() };
+        let e = run(&Arm::sim(), &PlantParams::ideal(), &reference, sim_gains(), &opts, None).unwrap_err();
+        assert!(e.to_string().starts_with("run.duration_s: "), "{e}");
+    }
+}
