@@ -18,14 +18,15 @@ use twolink_kin::{Arm, JointMetric, JointPos};
 
 use crate::End;
 use crate::nopath::NoPath;
-use crate::path::{PathPlan, Source, check_config, check_segments, segment_cost};
+use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, check_segments, segment_cost};
 use crate::roadmap::usable_cells;
 use crate::search::astar;
 use crate::shortcut::shortcut;
 use crate::spec::{Cost, SearchParams};
 
 /// Plans on the C-space grid (see the module doc): the optimal 8-connected grid path for
-/// `params.cost`, straight runs merged, then shortcut if `params.shortcut`. `metric` is the
+/// `params.cost`, straight runs merged, then shortcut if `params.shortcut`; the one-waypoint path
+/// `[start]` when start and goal coincide (within 1e-9 rad), as [`crate::Roadmap::query`] answers. `metric` is the
 /// joint-space metric of the `joint` cost (a roadmap's, or `JointMetric::default()`).
 ///
 /// # Errors
@@ -59,6 +60,11 @@ pub fn plan_grid(
     check_config(cspace, End::Start, start)?;
     check_config(cspace, End::Goal, goal)?;
     let arm = cspace.checker().arm();
+    if metric.distance(start, goal) <= COINCIDE_RAD {
+        // as `Roadmap::query` answers: even a free start on the edge of a blocked cell, which no
+        // straight segment can leave, is its own path
+        return finish(cspace, metric, arm, vec![start], params, Source::Grid);
+    }
     let Some((raw, _)) = grid_path(cspace, metric, params.cost, start, goal) else {
         return Err(NoPath::Separated { resolution_rad: cspace.resolution_rad() });
     };

@@ -10,6 +10,11 @@ use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
 use crate::nopath::{End, NoPath};
 use crate::spec::Cost;
 
+/// Configurations closer than this (by the search's joint metric) are the same one, radians: a
+/// query whose start and goal coincide is answered by the one-waypoint path, and a start or goal
+/// this close to a roadmap node is that node.
+pub(crate) const COINCIDE_RAD: f64 = 1e-9;
+
 /// What produced a path.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -20,13 +20,10 @@ use twolink_kin::{Arm, JointPos};
 
 use crate::grid::{finish, grid_path, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
-use crate::path::{PathPlan, Source, check_config, path_cost, segment_cost};
+use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, path_cost, segment_cost};
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
 use crate::spec::{Cost, Method, SearchParams};
-
-/// Start and goal closer than this to a node are that node, radians.
-const COINCIDE_RAD: f64 = 1e-9;
 
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.

@@ -394,6 +394,39 @@ fn separate_free_regions_mean_no_path_exists() {
     assert!(rm.query(&cs, a, c, &SearchParams::default(), &mut rng).is_ok());
 }
 
+/// Found by fuzzing (`fuzz/fuzz_targets/pipeline.rs`): a free start on the edge of a blocked cell
+/// (no straight segment can leave it, not even to itself) with the goal equal to it. The roadmap
+/// answered with the one-waypoint path, the grid planner with "no path exists".
+#[test]
+fn start_equal_to_goal_on_the_edge_of_a_blocked_cell_is_its_own_path() {
+    let arm = Arm::lab();
+    let lo = -175f64.to_radians();
+    // certified at 2°: the box blocks cells 0 and 1 in both joints; q2 = −172° is the edge
+    // between blocked cell 1 and free cell 2
+    let cs = cspace(&arm, &[jbox([lo, lo], [lo + 0.05, lo + 0.05])], 2.0);
+    let half = cs.resolution_rad() / 2.0;
+    let q = JointPos::new(lo, cs.center(0, 2).q2 - half); // −172°, rounded as the fuzzer had it
+    assert!(cs.is_free(q) && cs.explain(q).is_empty() && !cs.segment_free(q, q));
+    let rm = roadmap(&cs, 1, 0);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for method in [Method::Astar, Method::RandomWalk, Method::Grid] {
+        let p = rm.query(&cs, q, q, &search(method, true), &mut rng).unwrap();
+        assert_eq!(p.waypoints, [q], "{method:?}");
+    }
+    let p = plan_grid(&cs, rm.metric(), q, q, &search(Method::Grid, false)).unwrap();
+    assert_eq!((p.waypoints, p.source), (vec![q], Source::Grid));
+    // any other goal: it cannot leave, and every method says so
+    let goal = JointPos::new(1.0, 1.0);
+    assert!(matches!(
+        plan_grid(&cs, rm.metric(), q, goal, &SearchParams::default()),
+        Err(NoPath::Separated { .. })
+    ));
+    assert!(matches!(
+        rm.query(&cs, q, goal, &SearchParams::default(), &mut rng),
+        Err(NoPath::Separated { .. })
+    ));
+}
+
 #[test]
 fn a_too_sparse_roadmap_gets_its_own_reason() {
     let arm = Arm::sim();
