@@ -228,6 +228,9 @@ fn pid_params(g: &mut Gen<'_, '_>) -> PidParams {
 fn pid(g: &mut Gen<'_, '_>) {
     let params = pid_params(g);
     let Ok(mut pid) = Pid::new(params, g.scale(1e-4, 0.1)) else { return };
+    if std::env::var_os("TWOLINK_FUZZ_DEBUG").is_some() {
+        eprintln!("pid: {params:?}, sample time {} s", pid.sample_time_s());
+    }
     let signal: Vec<(f64, f64)> = (0..g.pick(64)).map(|_| (g.num(-20.0, 20.0), g.num(-20.0, 20.0))).collect();
     let mut first = Vec::with_capacity(signal.len());
     for &(r, y) in &signal {
@@ -235,12 +238,11 @@ fn pid(g: &mut Gen<'_, '_>) {
         if !out.u.is_nan() {
             assert!(out.u >= params.output_min && out.u <= params.output_max, "{out:?} beyond the limits");
         }
-        let sum = out.p + out.i + out.d;
-        if sum.is_finite() && !out.saturated {
-            assert!(
-                sum >= params.output_min && sum <= params.output_max,
-                "unsaturated {out:?} beyond the limits"
-            );
+        // u = sat((p + d) + i), exactly, and `saturated` says whether the sum was clamped
+        let sum = (out.p + out.d) + out.i;
+        if !sum.is_nan() {
+            assert_eq!(out.u, sum.clamp(params.output_min, params.output_max), "{out:?}");
+            assert_eq!(out.saturated, out.u != sum, "{out:?}");
         }
         if g.plausible {
             assert!(

@@ -46,6 +46,9 @@ impl<'a> Arbitrary<'a> for Input {
 }
 
 fuzz_target!(|input: Input| {
+    if std::env::var_os("TWOLINK_FUZZ_DEBUG").is_some() {
+        eprintln!("{:#?}", input.0);
+    }
     let mut tally = Tally::default();
     audit::audit(&input.0, &mut tally, "fuzz input");
     assert!(tally.is_clean(), "{}", tally.violations.join("\n"));

@@ -539,7 +539,7 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
             check_path(&cs, &rm, s, p, (a, b), t, &format!("{label} (grid planner, shortcut off)"));
         }
         let ends_ok = matches!(reference, Ok(_) | Err(NoPath::Separated { .. }));
-        if ends_ok && reference.is_ok() != grid_connected(&cs, a, b) {
+        if ends_ok && reference.is_ok() != grid_connected(&cs, rm.metric(), a, b) {
             let says = if reference.is_ok() { "a path" } else { "none" };
             t.violation(
                 false,
@@ -733,10 +733,10 @@ fn check_path(
 /// Whether the 8-connected grid graph the grid planner searches joins `a` and `b`: a
 /// breadth-first search over free cells whose centres lie within the limits, a move allowed when
 /// [`CSpace::segment_free`] accepts the segment between the two centres; `a` and `b` join the
-/// free cells around their own whose centres they see, and each other when they see each other.
-/// Written independently of the planner's A*.
-pub fn grid_connected(cs: &CSpace, a: JointPos, b: JointPos) -> bool {
-    if cs.segment_free(a, b) {
+/// free cells around their own whose centres they see, and each other when they see each other
+/// or coincide (within 1e-9 rad by `metric`). Written independently of the planner's A*.
+pub fn grid_connected(cs: &CSpace, metric: &JointMetric, a: JointPos, b: JointPos) -> bool {
+    if metric.distance(a, b) <= 1e-9 || cs.segment_free(a, b) {
         return true;
     }
     let [n1, n2] = cs.shape();
