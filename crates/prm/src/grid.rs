@@ -5,9 +5,13 @@
 //! move along an axis joins two free cells; a diagonal move passes exactly through the corner the
 //! two cells share with the two side cells, so `cspace`'s closed supercover check accepts it only
 //! when those side cells are free too: that is the rule here (a unit test checks it against
-//! [`CSpace::segment_free`] on every diagonal of a cluttered grid). Start and goal join the cells
-//! around theirs (their own and the 8 neighbours) whose centres they see along a free segment,
-//! and each other directly when that segment is free. Costs: the joint-space metric, or the tip
+//! [`CSpace::segment_free`] on every diagonal of a cluttered grid). When the resolution does not
+//! divide a joint's span, the last row (or column) of cells is centred beyond the upper limit:
+//! those cells join the graph at their centres clamped to the limit, and every move to or beside
+//! them is checked by [`CSpace::segment_free`] itself (a start or goal on the upper limit may have
+//! no other way out). Start and goal join the cells around theirs (their own and the 8
+//! neighbours) whose points they see along a free segment, and each other directly when that
+//! segment is free. Costs: the joint-space metric, or the tip
 //! path length (`Arm::tip_segment_length`); heuristics: the metric distance to the goal, or the
 //! straight-line distance between the tips (never more than the tip path). The optimum is over
 //! this graph: an 8-connected path is at most `1/cos 22.5° ≈ 1.082` times the shortest
@@ -91,7 +95,7 @@ pub(crate) fn finish(
     Ok(PathPlan::measured(arm, waypoints, raw, source))
 }
 
-/// The optimal grid path (start, cell centres with straight runs merged, goal) and its cost, or
+/// The optimal grid path (start, cell points with straight runs merged, goal) and its cost, or
 /// `None` when the goal cannot be reached. Start and goal must be free.
 pub(crate) fn grid_path(
     cspace: &CSpace,
@@ -101,25 +105,26 @@ pub(crate) fn grid_path(
     goal: JointPos,
 ) -> Option<(Vec<JointPos>, f64)> {
     let arm = cspace.checker().arm();
-    let [_, n2] = cspace.shape();
+    let [n1, n2] = cspace.shape();
+    // cells from row m1 / column m2 on have their centres beyond the upper limit (see the module
+    // doc): they join the graph at their centres clamped to the limits
     let [m1, m2] = usable_cells(cspace);
-    let cells = m1 * n2;
+    let cells = n1 * n2;
     let goal_node = cells; // a virtual node
-    let center = |c: usize| cspace.center(c / n2, c % n2);
+    let hi = cspace.limits().hi;
+    let point = |c: usize| {
+        let q = cspace.center(c / n2, c % n2);
+        JointPos::new(q.q1.min(hi.q1), q.q2.min(hi.q2))
+    };
     let seg = |a: JointPos, b: JointPos| segment_cost(cost, metric, arm, a, b);
     let around = |q: JointPos| -> Vec<(usize, f64)> {
         let Some([i, j]) = cspace.cell_of(q) else { return Vec::new() };
         let mut v = Vec::new();
-        for di in -1i64..=1 {
-            for dj in -1i64..=1 {
-                let (a, b) = (i as i64 + di, j as i64 + dj);
-                if a < 0 || b < 0 || a >= m1 as i64 || b >= m2 as i64 {
-                    continue;
-                }
-                let (a, b) = (a as usize, b as usize);
-                let c = cspace.center(a, b);
-                if cspace.is_free_cell(a, b) && cspace.segment_free(q, c) {
-                    v.push((a * n2 + b, seg(q, c)));
+        for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+            for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                let p = point(a * n2 + b);
+                if cspace.is_free_cell(a, b) && cspace.segment_free(q, p) {
+                    v.push((a * n2 + b, seg(q, p)));
                 }
             }
         }
@@ -131,7 +136,7 @@ pub(crate) fn grid_path(
     }
     // the cells that see the goal, sorted for a binary search, with the cost to the goal
     let mut targets: Vec<(usize, f64)> =
-        around(goal).into_iter().map(|(c, _)| (c, seg(center(c), goal))).collect();
+        around(goal).into_iter().map(|(c, _)| (c, seg(point(c), goal))).collect();
     targets.sort_unstable_by_key(|t| t.0);
     let step = cspace.resolution_rad();
     let axis = [
@@ -145,8 +150,8 @@ pub(crate) fn grid_path(
             return 0.0;
         }
         match cost {
-            Cost::Joint => metric.distance(center(c), goal),
-            Cost::Tip => (arm.tip(center(c)) - goal_tip).norm(),
+            Cost::Joint => metric.distance(point(c), goal),
+            Cost::Tip => (arm.tip(point(c)) - goal_tip).norm(),
         }
     };
     let successors = |c: usize, out: &mut Vec<(usize, f64)>| {
@@ -157,9 +162,21 @@ pub(crate) fn grid_path(
             out.push((goal_node, targets[k].1));
         }
         let (i, j) = (c / n2, c % n2);
+        if i + 1 >= m1 || j + 1 >= m2 {
+            // next to or in the clamped edge cells: every move checked as a segment
+            for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+                for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                    let d = a * n2 + b;
+                    if d != c && cspace.is_free_cell(a, b) && cspace.segment_free(point(c), point(d)) {
+                        out.push((d, seg(point(c), point(d))));
+                    }
+                }
+            }
+            return;
+        }
         let free = |a: usize, b: usize| cspace.is_free_cell(a, b);
-        let up_i = i + 1 < m1;
-        let up_j = j + 1 < m2;
+        let up_i = i + 1 < n1;
+        let up_j = j + 1 < n2;
         let (dn_i, dn_j) = (i > 0, j > 0);
         let (fi_up, fi_dn) = (up_i && free(i + 1, j), dn_i && free(i - 1, j));
         let (fj_up, fj_dn) = (up_j && free(i, j + 1), dn_j && free(i, j - 1));
@@ -167,7 +184,7 @@ pub(crate) fn grid_path(
             let d = a * n2 + b;
             let c_ab = match cost {
                 Cost::Joint => joint_cost,
-                Cost::Tip => arm.tip_segment_length(center(c), center(d)),
+                Cost::Tip => arm.tip_segment_length(point(c), point(d)),
             };
             out.push((d, c_ab));
         };
@@ -199,15 +216,22 @@ pub(crate) fn grid_path(
     };
     let (nodes, total) = astar(cells + 1, &sources, successors, heuristic, goal_node)?;
     let mut path = vec![start];
-    path.extend(nodes.iter().filter(|&&c| c != goal_node).map(|&c| center(c)));
+    path.extend(nodes.iter().filter(|&&c| c != goal_node).map(|&c| point(c)));
     path.push(goal);
-    Some((merge_runs(&nodes, n2, path), total))
+    let edge = |c: usize| c / n2 >= m1 || c % n2 >= m2;
+    Some((merge_runs(&nodes, n2, path, edge), total))
 }
 
-/// Drops the interior points of straight runs of equal grid moves (the same geometric path).
-fn merge_runs(nodes: &[usize], n2: usize, path: Vec<JointPos>) -> Vec<JointPos> {
-    // path = [start, centre(nodes[0]), ..., centre(nodes[m-2]), goal] where nodes[m-1] is the
-    // goal node: a centre k (1-based in path) is interior to a run when the moves into and out
+/// Drops the interior points of straight runs of equal grid moves (the same geometric path);
+/// `edge(c)`: cell `c` sits at its clamped centre, so a run through it is not straight.
+fn merge_runs(
+    nodes: &[usize],
+    n2: usize,
+    path: Vec<JointPos>,
+    edge: impl Fn(usize) -> bool,
+) -> Vec<JointPos> {
+    // path = [start, point(nodes[0]), ..., point(nodes[m-2]), goal] where nodes[m-1] is the
+    // goal node: a point k (1-based in path) is interior to a run when the moves into and out
     // of it are the same grid step
     let m = path.len();
     let cell = |k: usize| nodes[k - 1]; // path index k ∈ 1..m-1 ↔ nodes[k-1]
@@ -215,10 +239,12 @@ fn merge_runs(nodes: &[usize], n2: usize, path: Vec<JointPos>) -> Vec<JointPos> 
     out.push(path[0]);
     for (k, &q) in path.iter().enumerate().take(m - 1).skip(1) {
         let interior = k >= 2 && k + 2 < m && {
-            let (a, b, c) = (cell(k - 1) as i64, cell(k) as i64, cell(k + 1) as i64);
-            let step =
-                |x: i64, y: i64| ((y / n2 as i64) - (x / n2 as i64), (y % n2 as i64) - (x % n2 as i64));
-            step(a, b) == step(b, c)
+            let (a, b, c) = (cell(k - 1), cell(k), cell(k + 1));
+            let step = |x: usize, y: usize| {
+                let (x, y) = (x as i64, y as i64);
+                ((y / n2 as i64) - (x / n2 as i64), (y % n2 as i64) - (x % n2 as i64))
+            };
+            step(a, b) == step(b, c) && !(edge(a) || edge(b) || edge(c))
         };
         if !interior {
             out.push(q);

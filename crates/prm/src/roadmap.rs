@@ -328,8 +328,8 @@ impl Roadmap {
 
 /// The cells per joint whose centres lie inside the joint limits, `[m1, m2]`: the grid's last
 /// cell centre passes the upper limit when the resolution does not divide the span (e.g. 118
-/// cells at 3° over ±175°, the last centred at 176°), and nodes and grid paths keep to centres
-/// inside the limits.
+/// cells at 3° over ±175°, the last centred at 176°). Roadmap nodes keep to centres inside the
+/// limits; the grid planner uses the other cells at their centres clamped to the limits.
 pub(crate) fn usable_cells(cspace: &CSpace) -> [usize; 2] {
     let [n1, n2] = cspace.shape();
     let hi = cspace.limits().hi;

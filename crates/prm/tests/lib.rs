@@ -427,6 +427,32 @@ fn start_equal_to_goal_on_the_edge_of_a_blocked_cell_is_its_own_path() {
     ));
 }
 
+/// Found by fuzzing (`fuzz/fuzz_targets/pipeline.rs`): at 9.73° the last row and column of cells
+/// are centred beyond +175°, and the grid planner left them out; a start on the upper limits whose
+/// only way out runs through them got "no path exists" while the roadmap found a free path.
+#[test]
+fn the_grid_planner_reaches_the_cells_centred_beyond_the_limits() {
+    let arm = Arm::lab();
+    let specs = [circle("c", -0.24719609095957185, -0.18935801966433832, 0.06535439078355078)];
+    let cs = cspace(&arm, &specs, 0.16982438454554424f64.to_degrees());
+    let [n1, n2] = cs.shape();
+    let hi = 175f64.to_radians();
+    assert!(cs.center(n1 - 1, n2 - 1).q1 > hi && !cs.is_free_cell(n1 - 2, n2 - 2));
+    let (a, b) = (JointPos::new(hi, hi), JointPos::new(hi, -hi));
+    let params = RoadmapParams { nodes: 163, neighbors: 8, max_draws: Some(352), ..Default::default() };
+    let mut rng = ChaCha8Rng::seed_from_u64(11682337433399066623);
+    let rm = Roadmap::build(&cs, &params, &mut rng).unwrap();
+    let tip = SearchParams { cost: Cost::Tip, shortcut: false, ..Default::default() };
+    let p = rm.query(&cs, a, b, &tip, &mut rng).unwrap();
+    assert_collision_free(&cs, &p.waypoints);
+    for cost in [Cost::Tip, Cost::Joint] {
+        let g = plan_grid(&cs, rm.metric(), a, b, &SearchParams { cost, ..tip }).unwrap();
+        assert_eq!(ends(&g), (a, b));
+        assert_collision_free(&cs, &g.waypoints);
+        assert_collision_free(&cs, &g.raw);
+    }
+}
+
 #[test]
 fn a_too_sparse_roadmap_gets_its_own_reason() {
     let arm = Arm::sim();

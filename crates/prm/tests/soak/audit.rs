@@ -9,8 +9,9 @@
 //! (circles, rotated rectangles, star-shaped polygons, taught circles, joint boxes; placed
 //! anywhere from the base out past the reach), a coarse C-space (collision mode, certified
 //! cells, margin, link body), a roadmap (nodes, neighbours or PRM*, joint weights, draw bound,
-//! seed), search settings, and queries whose ends are drawn uniformly, on cell centres, on cell
-//! boundaries, on the joint limits, next to each other, or beyond the limits.
+//! seed), search settings, and queries whose ends are drawn in a free cell (half of them, picked
+//! once the C-space is built: [`End::Free`]), uniformly over the limits, on cell centres, on cell
+//! boundaries, on the joint limits, at or next to the start, or beyond the limits.
 //!
 //! [`audit`] runs each query with A* and the random walk (shortcut off and on) on the roadmap and
 //! with the grid planner, and checks:
@@ -731,46 +732,44 @@ fn check_path(
 }
 
 /// Whether the 8-connected grid graph the grid planner searches joins `a` and `b`: a
-/// breadth-first search over free cells whose centres lie within the limits, a move allowed when
-/// [`CSpace::segment_free`] accepts the segment between the two centres; `a` and `b` join the
-/// free cells around their own whose centres they see, and each other when they see each other
-/// or coincide (within 1e-9 rad by `metric`). Written independently of the planner's A*.
+/// breadth-first search over the free cells, each at its centre clamped to the joint limits (the
+/// last row and column are centred beyond the upper limit when the step does not divide the
+/// span), a move allowed when [`CSpace::segment_free`] accepts the segment between the two
+/// points; `a` and `b` join the free cells around their own whose points they see, and each other
+/// when they see each other or coincide (within 1e-9 rad by `metric`). Written independently of
+/// the planner's A*.
 pub fn grid_connected(cs: &CSpace, metric: &JointMetric, a: JointPos, b: JointPos) -> bool {
     if metric.distance(a, b) <= 1e-9 || cs.segment_free(a, b) {
         return true;
     }
     let [n1, n2] = cs.shape();
     let hi = cs.limits().hi;
-    let m1 = (0..n1).take_while(|&i| cs.center(i, 0).q1 <= hi.q1).count();
-    let m2 = (0..n2).take_while(|&j| cs.center(0, j).q2 <= hi.q2).count();
+    let point = |i: usize, j: usize| {
+        let c = cs.center(i, j);
+        JointPos::new(c.q1.min(hi.q1), c.q2.min(hi.q2))
+    };
+    let near = |i: usize, j: usize| {
+        let rows = i.saturating_sub(1)..=(i + 1).min(n1 - 1);
+        rows.flat_map(move |x| (j.saturating_sub(1)..=(j + 1).min(n2 - 1)).map(move |y| [x, y]))
+    };
     let around = |q: JointPos| -> Vec<[usize; 2]> {
         let Some([i, j]) = cs.cell_of(q) else { return Vec::new() };
-        let mut out = Vec::new();
-        for x in i.saturating_sub(1)..=(i + 1).min(m1.saturating_sub(1)) {
-            for y in j.saturating_sub(1)..=(j + 1).min(m2.saturating_sub(1)) {
-                if x < m1 && y < m2 && cs.is_free_cell(x, y) && cs.segment_free(q, cs.center(x, y)) {
-                    out.push([x, y]);
-                }
-            }
-        }
-        out
+        near(i, j).filter(|&[x, y]| cs.is_free_cell(x, y) && cs.segment_free(q, point(x, y))).collect()
     };
-    let mut seen = vec![false; m1 * m2];
+    let mut seen = vec![false; n1 * n2];
     let mut queue = VecDeque::new();
     for [i, j] in around(a) {
-        seen[i * m2 + j] = true;
+        seen[i * n2 + j] = true;
         queue.push_back([i, j]);
     }
     while let Some([i, j]) = queue.pop_front() {
-        let c = cs.center(i, j);
-        for x in i.saturating_sub(1)..=(i + 1).min(m1 - 1) {
-            for y in j.saturating_sub(1)..=(j + 1).min(m2 - 1) {
-                if !seen[x * m2 + y] && cs.is_free_cell(x, y) && cs.segment_free(c, cs.center(x, y)) {
-                    seen[x * m2 + y] = true;
-                    queue.push_back([x, y]);
-                }
+        let p = point(i, j);
+        for [x, y] in near(i, j) {
+            if !seen[x * n2 + y] && cs.is_free_cell(x, y) && cs.segment_free(p, point(x, y)) {
+                seen[x * n2 + y] = true;
+                queue.push_back([x, y]);
             }
         }
     }
-    around(b).iter().any(|&[i, j]| seen[i * m2 + j])
+    around(b).iter().any(|&[i, j]| seen[i * n2 + j])
 }
