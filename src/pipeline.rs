@@ -162,7 +162,13 @@ pub fn plan(
                 mark.path = Some(path.waypoints.clone());
 
                 let t = Instant::now();
-                let traj = Trajectory::new(&path.waypoints, &scene.spec.trajectory)
+                // a query whose start and goal coincide is answered by one waypoint; ctrl times
+                // paths of two or more, so the reference holds that pose
+                let timed = match path.waypoints[..] {
+                    [q] => vec![q, q],
+                    _ => path.waypoints.clone(),
+                };
+                let traj = Trajectory::new(&timed, &scene.spec.trajectory)
                     .map_err(|error| Error::Trajectory { query: k, error })?;
                 let table = traj.table();
                 let torque = TorqueProfile::from_table(&scene.arm, &table);
@@ -448,7 +454,8 @@ fn simulate(scene: &Scene, staging: &mut Staging, k: usize, traj: &Trajectory) -
     let path: PathBuf = staging.path(&format!("run_{k}.mcap"));
     let mut log = McapLog::create(&path, &scene.arm, &LogOptions::default()).map_err(sim_err)?;
     let opts = RunOptions {
-        duration_s: traj.duration_s(),
+        // a `limits` reference that does not move lasts 0 s: run it for one step
+        duration_s: traj.duration_s().max(scene.plant.step_s),
         feedforward: scene.spec.control.feedforward,
         output_gain: scene.output_gain,
         start: None,

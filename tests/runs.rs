@@ -350,3 +350,23 @@ fn help_tells_a_new_user_what_to_run_and_what_comes_out() {
         assert!(help.contains(needle), "--help lacks {needle}");
     }
 }
+
+/// Found while triaging a `pipeline` fuzz report (docs/fuzzing.md): a query whose start is its
+/// goal is answered with one waypoint, which ctrl cannot time (it needs two), and the whole run
+/// failed with "a trajectory needs at least 2 waypoints". Under `limits` timing the reference of
+/// such a path lasts 0 s, which the closed loop refused.
+#[test]
+fn a_query_whose_start_is_its_goal_is_found_timed_and_run() {
+    for trajectory in ["", "[trajectory]\ntiming = \"limits\"\nmax_velocity_rad_s = [1.0, 1.0]\n"] {
+        let text = format!(
+            "[arm]\npreset = \"sim\"\n[roadmap]\nnodes = 100\n{trajectory}[[queries]]\nstart_rad = [0.5, 0.5]\ngoal_rad = [0.5, 0.5]\n"
+        );
+        let scene = Scene::from_str(&text, "same.toml".as_ref(), ".".as_ref()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let options = twolink::Options { figures: false, ..twolink::Options::default() };
+        let s = twolink::plan(&scene, &dir.path().join("out"), &options, &mut ()).unwrap();
+        let q = &s.queries[0];
+        assert!(q.found && q.waypoints_rad == [[0.5, 0.5]], "{q:?}");
+        assert!(q.trajectory.is_some() && q.run.is_some(), "{trajectory}");
+    }
+}
