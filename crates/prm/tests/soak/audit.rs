@@ -15,7 +15,8 @@
 //!
 //! [`audit`] runs each query with A* and the random walk (shortcut off and on) on the roadmap and
 //! with the grid planner, and checks:
-//! - every returned path starts and ends at the query's ends, every segment of it (and of the
+//! - every returned path starts and ends at the query's ends (within the 1e-9 rad at which the
+//!   planner takes two configurations for one), every segment of it (and of the
 //!   path before shortcutting) passes [`CSpace::segment_free`], and, on a certified C-space,
 //!   every configuration along it at steps of at most `dense_step_rad` is free by the exact
 //!   geometry ([`twolink_cspace::Checker`], with the margin; the tip alone in `tip` mode);
@@ -691,8 +692,12 @@ fn check_path(
     run: &str,
 ) {
     let exact = cs.params().certified;
+    // the ends exactly, or within the 1e-9 rad at which the planner takes two configurations
+    // for one (a goal that close to the start or to a roadmap node is that configuration)
     let (first, last) = (p.waypoints.first(), p.waypoints.last());
-    if first != Some(&a) || last != Some(&b) {
+    let at =
+        |w: Option<&JointPos>, q: JointPos| w.is_some_and(|&w| w == q || rm.metric().distance(w, q) <= 1e-9);
+    if !at(first, a) || !at(last, b) {
         t.violation(false, format!("{run}: the path runs from {first:?} to {last:?}"));
     }
     for (what, path) in [("path", &p.waypoints), ("pre-shortcut path", &p.raw)] {
