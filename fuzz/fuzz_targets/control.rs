@@ -323,7 +323,14 @@ fn closed_loop(g: &mut Gen<'_, '_>, traj: Option<Trajectory>) {
     if (64.0..2e7).contains(&rows) {
         return; // a legitimate but slow run
     }
-    match run(&arm, &plant, &reference, joints, &opts, None) {
+    let result = run(&arm, &plant, &reference, joints, &opts, None);
+    if std::env::var_os("TWOLINK_FUZZ_DEBUG").is_some() {
+        eprintln!(
+            "run: {rows} steps: {}",
+            result.as_ref().map_or_else(|e| e.to_string(), |r| format!("{} rows", r.samples.len()))
+        );
+    }
+    match result {
         Ok(out) => {
             assert!(rows < 2e7, "a run of {rows} steps was attempted");
             assert_eq!(out.samples.len() as f64, rows + 1.0);
