@@ -1,12 +1,13 @@
 //! Arbitrary small scenes and queries → C-space → roadmap → queries (A* and the random walk,
 //! shortcut off and on) and the grid planner.
 //!
-//! The input is decoded by the soak test's scenario generator (`crates/prm/tests/soak/audit.rs`,
-//! included below), each decision taken from the fuzzer's bytes: arm preset or a custom arm, up to
-//! six obstacles of every kind (circles, rectangles, polygons, taught circles, joint boxes) with
-//! bounded finite values, a coarse grid (2°–10°), any collision mode, certified or not, margin,
-//! link body, roadmap nodes/neighbours/connection/weights/draw bound/seed, search settings and up
-//! to three queries with ends on cell centres, cell boundaries, joint limits or beyond them.
+//! The input is decoded by the soak test's scenario generator (`crates/prm/tests/soak/scenario.rs`,
+//! included below with the checks of `audit.rs`), each decision taken from the fuzzer's bytes:
+//! arm preset or a custom arm, up to six obstacles of every kind (circles, rectangles, polygons,
+//! taught circles, joint boxes) with bounded finite values, a coarse grid (2°–10°), any collision
+//! mode, certified or not, margin, link body, roadmap nodes/neighbours/connection/weights/draw
+//! bound/seed, search settings and up to three queries with ends in free cells, on cell centres,
+//! cell boundaries, joint limits, at the start or beyond the limits.
 //!
 //! Checks (`audit`): no panic; every returned path's segments pass `CSpace::segment_free` and, on a
 //! certified C-space, a dense exact check (0.25° steps); every "no path" reason holds, and "no
@@ -15,10 +16,13 @@
 
 #[path = "../../crates/prm/tests/soak/audit.rs"]
 mod audit;
+#[path = "../../crates/prm/tests/soak/scenario.rs"]
+mod scenario;
 
 use arbitrary::{Arbitrary, Unstructured};
-use audit::{Draw, Options, Scenario, Tally};
+use audit::Tally;
 use libfuzzer_sys::fuzz_target;
+use scenario::{Draw, Options, Scenario};
 
 /// The fuzzer's bytes as a [`Draw`] source (an exhausted input gives zeros).
 struct Bytes<'a, 'b>(&'b mut Unstructured<'a>);

@@ -1,4 +1,4 @@
-//! The soak test: thousands of random scenes and queries ([`audit::Scenario::draw`] from a seeded
+//! The soak test: thousands of random scenes and queries ([`scenario::Scenario::draw`] from a seeded
 //! generator), every planner answer checked by [`audit::audit`] — every returned path densely
 //! against the exact geometry, every "no path" reason against the grid planner and a flood fill.
 //!
@@ -14,12 +14,15 @@
 
 #[path = "soak/audit.rs"]
 mod audit;
+#[path = "soak/scenario.rs"]
+mod scenario;
 
 use std::time::Instant;
 
-use audit::{Options, Scenario, Tally, audit};
+use audit::{Tally, audit};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use scenario::{Options, Scenario};
 
 /// Seed of scene 0.
 const SEED: u64 = 0x50A4_0000;
