@@ -36,7 +36,7 @@ print(f"C-space {cs.shape}, {cs.free_fraction:.1%} free")
 roadmap = twolink.Roadmap.build(cs, nodes=1000, seed=1)
 start, goal = np.array([0.0, 0.0]), np.array([2 * np.pi / 3, -np.pi / 2])
 print("the straight segment is free:", cs.segment_free(start, goal), "- at the middle:", cs.explain((start + goal) / 2))
-path = roadmap.query(cs, start, goal)
+path = roadmap.query(start, goal)
 print(f"path: {path.segments} segments, {path.joint_length_rad:.3f} rad, tip travels {path.tip_length_m:.3f} m")
 assert np.all(cs.segment_free(path.waypoints[:-1], path.waypoints[1:]))
 

@@ -223,7 +223,7 @@ def ompl_solve(osp: OmplSpace, planner, start, goal, time_limit_s: float, counte
 def twolink_query(rm, cs, start, goal) -> dict:
     t0 = time.perf_counter()
     try:
-        p = rm.query(cs, start, goal, method="astar", cost="joint", shortcut=True)
+        p = rm.query(start, goal, method="astar", cost="joint", shortcut=True)
         rec = {"found": True, "path": np.asarray(p.waypoints, dtype=float)}
     except twolink.TwolinkError as e:  # NoPathError, CollisionError: a reason, not a crash
         rec = {"found": False, "reason": f"{type(e).__name__}: {e}"}

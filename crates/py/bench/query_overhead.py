@@ -29,11 +29,11 @@ def main() -> None:
     rm = twolink.Roadmap.build(cs, nodes=1000, neighbors=15, seed=1)
     q = scene.queries[0]
     start, goal = q["start_rad"], q["goal_rad"]
-    path = rm.query(cs, start, goal)
+    path = rm.query(start, goal)
     print(f"query {start.tolist()} -> {goal.tolist()}: {path.segments} segments, {path.joint_length_rad:.3f} rad")
 
     def call() -> None:
-        rm.query(cs, start, goal)
+        rm.query(start, goal)
 
     timer = timeit.Timer(call)
     number, _ = timer.autorange()
@@ -42,12 +42,12 @@ def main() -> None:
     print(f"python: Roadmap.query  median {median * 1e6:.1f} µs, best {best * 1e6:.1f} µs ({number} calls x 15)")
 
     # the same call with the arguments as lists (converted on every call)
-    listed = timeit.Timer(lambda: rm.query(cs, start.tolist(), goal.tolist()))
+    listed = timeit.Timer(lambda: rm.query(start.tolist(), goal.tolist()))
     runs_l = [t / number for t in listed.repeat(repeat=15, number=number)]
     print(f"python: with list args median {statistics.median(runs_l) * 1e6:.1f} µs")
 
     # the fixed cost of a call: converting the arguments, releasing the GIL, building the Path
-    trivial = timeit.Timer(lambda: rm.query(cs, start, start))
+    trivial = timeit.Timer(lambda: rm.query(start, start))
     n_t, _ = trivial.autorange()
     runs_t = [t / n_t for t in trivial.repeat(repeat=15, number=n_t)]
     print(f"python: a query with start = goal (the fixed cost of the call) median {statistics.median(runs_t) * 1e6:.2f} µs")

@@ -18,11 +18,13 @@ use crate::cspace::CSpace;
 use crate::entry::{enter, guard};
 use crate::errors::Error;
 
-/// A probabilistic roadmap on a C-space (built once, queried many times).
+/// A probabilistic roadmap on a C-space (built once, queried many times). It keeps the C-space
+/// it was built on (or loaded for), and every query runs on that one.
 #[pyclass(frozen, module = "twolink")]
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Roadmap {
     inner: Arc<PrmRoadmap>,
+    cspace: Py<CSpace>,
     seed: u64,
 }
 
@@ -112,11 +114,11 @@ impl Roadmap {
                 .transpose()?,
         };
         let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(1);
-        let cs = Arc::clone(&cs.inner);
-        enter(py, move || {
-            let rm = PrmRoadmap::build(&cs, &params, &mut ChaCha8Rng::seed_from_u64(seed))?;
-            Ok(Roadmap { inner: Arc::new(rm), seed })
-        })
+        let cspace: Py<CSpace> = cs.into();
+        let cs = Arc::clone(&cspace.get().inner);
+        let rm =
+            enter(py, move || Ok(PrmRoadmap::build(&cs, &params, &mut ChaCha8Rng::seed_from_u64(seed))?))?;
+        Ok(Roadmap { inner: Arc::new(rm), cspace, seed })
     }
 
     /// Reads a roadmap saved by `save` for use on `cs` (refused when it was built on another
@@ -124,13 +126,21 @@ impl Roadmap {
     #[staticmethod]
     fn load(py: Python<'_>, path: &Bound<'_, PyAny>, cs: PyRef<'_, CSpace>) -> PyResult<Roadmap> {
         let path = convert::path(path, "path")?;
-        let cs = Arc::clone(&cs.inner);
-        enter(py, move || {
+        let cspace: Py<CSpace> = cs.into();
+        let cs = Arc::clone(&cspace.get().inner);
+        let rm = enter(py, move || {
             if let Err(error) = std::fs::metadata(&path) {
                 return Err(Error::Io { path, error });
             }
-            Ok(Roadmap { inner: Arc::new(PrmRoadmap::load(&path, &cs)?), seed: 1 })
-        })
+            Ok(PrmRoadmap::load(&path, &cs)?)
+        })?;
+        Ok(Roadmap { inner: Arc::new(rm), cspace, seed: 1 })
+    }
+
+    /// The C-space the roadmap was built on (or loaded for): the one its queries run on.
+    #[getter]
+    fn cspace(&self, py: Python<'_>) -> Py<CSpace> {
+        self.cspace.clone_ref(py)
     }
 
     /// Writes the roadmap to `path` (JSON, tied to the C-space's fingerprint).
@@ -169,18 +179,17 @@ impl Roadmap {
         Ok(numpy::IntoPyArray::into_pyarray(a, py))
     }
 
-    /// Plans a path from `start` to `goal`: `method` `"astar"` (optimal on the roadmap for the
+    /// Plans a path from `start` to `goal` on the roadmap's C-space: `method` `"astar"` (optimal on the roadmap for the
     /// cost), `"random-walk"` (the thesis' search, drawing from `seed`) or `"grid"` (the grid
     /// planner); `cost` `"joint"` or `"tip"`; shortcut the result. Raises `NoPathError` (or
     /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
     /// is released meanwhile.
-    #[pyo3(signature = (cs, start, goal, *, method = "astar", cost = "joint", shortcut = true, seed = None,
+    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, seed = None,
                         walks = None, walk_steps = None, walk_edges = None))]
     #[allow(clippy::too_many_arguments)]
     fn query(
         &self,
         py: Python<'_>,
-        cs: PyRef<'_, CSpace>,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
         method: &str,
@@ -194,7 +203,7 @@ impl Roadmap {
         let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
         let params = search_params(method, cost, shortcut, walks, walk_steps, walk_edges)?;
         let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(self.seed);
-        let (rm, cs) = (&*self.inner, &*cs.inner);
+        let (rm, cs) = (&*self.inner, &*self.cspace.get().inner);
         enter(py, move || {
             let p = rm.query(cs, start, goal, &params, &mut query_rng(seed))?;
             Ok(Path { inner: p })

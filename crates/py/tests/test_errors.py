@@ -58,11 +58,11 @@ def test_bad_numbers_and_names(clutter_cs, clutter_rm):
     with pytest.raises(TypeError, match="nodes: expected an integer, got bool"):
         twolink.Roadmap.build(cs, nodes=True)
     with pytest.raises(ValueError, match="method: unknown variant `dfs`, expected one of `astar`, `random-walk`, `grid`"):
-        rm.query(cs, [0, 0], [1, 1], method="dfs")
+        rm.query([0, 0], [1, 1], method="dfs")
     with pytest.raises(ValueError, match="goal: expected an array of shape \\(2,\\), got shape \\(3, 2\\)"):
-        rm.query(cs, [0, 0], np.zeros((3, 2)))
+        rm.query([0, 0], np.zeros((3, 2)))
     with pytest.raises(TypeError):
-        rm.query(cs, [0, 0], [1, 1], shortcut="yes")
+        rm.query([0, 0], [1, 1], shortcut="yes")
     with pytest.raises(TypeError, match="t_s: expected a real number, got str"):
         twolink.Trajectory([[0, 0], [1, 1]]).sample("1.0")
     with pytest.raises(ValueError, match="t_s: expected a finite number, got nan"):

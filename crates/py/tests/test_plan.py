@@ -46,7 +46,7 @@ def test_outputs_match_the_stages_called_one_by_one(run):
     # query 0 is planned with the scene's random walk and tip cost, drawing from the roadmap's
     # seed as the pipeline does: the same path, bit for bit
     q0 = scene.queries[0]
-    p = rm.query(cs, q0["start_rad"], q0["goal_rad"], **tables["search"])
+    p = rm.query(q0["start_rad"], q0["goal_rad"], **tables["search"])
     s0 = summary["queries"][0]
     assert s0["found"] and s0["source"] == "random-walk" and s0["reason"] is None
     np.testing.assert_array_equal(np.array(s0["waypoints_rad"]), p.waypoints)

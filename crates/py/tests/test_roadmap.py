@@ -49,7 +49,7 @@ def test_build_is_seeded_and_every_edge_is_free(clutter_cs, clutter_rm):
 def test_query_paths_are_free(clutter, clutter_cs, clutter_rm, method, cost):
     q = clutter.queries[0]
     try:
-        p = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"], method=method, cost=cost)
+        p = clutter_rm.query(q["start_rad"], q["goal_rad"], method=method, cost=cost)
     except twolink.NoPathError as e:
         # the thesis' walk ranks its moves by the tip distance to the goal and dead-ends here;
         # the reason says so, and that A* finds a path on the same roadmap
@@ -72,16 +72,16 @@ def test_query_paths_are_free(clutter, clutter_cs, clutter_rm, method, cost):
 
 def test_astar_is_deterministic_and_shortcut_shortens(clutter, clutter_cs, clutter_rm):
     q = clutter.queries[0]
-    a = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"])
-    b = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"])
+    a = clutter_rm.query(q["start_rad"], q["goal_rad"])
+    b = clutter_rm.query(q["start_rad"], q["goal_rad"])
     np.testing.assert_array_equal(a.waypoints, b.waypoints)
-    raw = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"], shortcut=False)
+    raw = clutter_rm.query(q["start_rad"], q["goal_rad"], shortcut=False)
     np.testing.assert_array_equal(raw.waypoints, raw.raw)
     np.testing.assert_array_equal(a.raw, raw.waypoints)
     assert a.joint_length_rad <= raw.joint_length_rad + 1e-12
     # the random walk draws from the seed: the same seed, the same path
-    w1 = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"], method="random-walk", seed=3)
-    w2 = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"], method="random-walk", seed=3)
+    w1 = clutter_rm.query(q["start_rad"], q["goal_rad"], method="random-walk", seed=3)
+    w2 = clutter_rm.query(q["start_rad"], q["goal_rad"], method="random-walk", seed=3)
     np.testing.assert_array_equal(w1.waypoints, w2.waypoints)
 
 
@@ -92,7 +92,7 @@ def test_random_queries_are_free_or_say_why(clutter_cs, clutter_rm):
     both = cs.is_free(pairs[:, 0]) & cs.is_free(pairs[:, 1])
     for a, b in np.concatenate([pairs[both][:40], pairs[~both][:10]]):
         try:
-            p = clutter_rm.query(cs, a, b)
+            p = clutter_rm.query(a, b)
         except twolink.CollisionError as e:
             assert not (cs.is_free(a) and cs.is_free(b)), e.reason
             assert "collision" in e.reason or "blocked cell" in e.reason
@@ -116,11 +116,11 @@ def test_grid_planner_and_no_path():
     assert e.value.reason.startswith("no path exists: start and goal lie in different free regions")
     rm = twolink.Roadmap.build(cs, nodes=300)
     with pytest.raises(twolink.NoPathError, match="different free regions"):
-        rm.query(cs, [-1.0, 0.0], [1.0, 0.0])
+        rm.query([-1.0, 0.0], [1.0, 0.0])
     with pytest.raises(twolink.CollisionError, match="lies in obstacles"):
         twolink.plan_grid(cs, [0.0, 0.0], [1.0, 0.0])
     with pytest.raises(twolink.NoPathError, match="beyond the joint limits"):
-        rm.query(cs, [3.1, 0.0], [1.0, 0.0])
+        rm.query([3.1, 0.0], [1.0, 0.0])
     gap = twolink.Scene(obstacles=[twolink.Obstacle.joint_box([-0.2, -3.06], [0.2, 2.5])]).cspace()
     p = twolink.plan_grid(gap, [-1.0, 0.0], [1.0, 0.0], shortcut=False)
     assert p.source == "grid" and np.any(p.waypoints[:, 1] > 2.5)
@@ -144,7 +144,7 @@ def test_check_path_the_thesis_path():
         twolink.check_path(cs, [[2.0, 0.5], [0.0, 0.5]])
 
 
-def test_save_and_load(tmp_path, clutter_cs, clutter_rm, default_cs):
+def test_save_and_load(tmp_path, clutter, clutter_cs, clutter_rm, default_cs):
     f = tmp_path / "roadmap.json"
     clutter_rm.save(f)
     assert json.loads(f.read_text())["version"] >= 1
@@ -158,8 +158,11 @@ def test_save_and_load(tmp_path, clutter_cs, clutter_rm, default_cs):
     (tmp_path / "junk.json").write_text("{")
     with pytest.raises(twolink.TwolinkError, match="not a roadmap file"):
         twolink.Roadmap.load(tmp_path / "junk.json", clutter_cs)
-    with pytest.raises(twolink.NoPathError, match="different scene"):
-        clutter_rm.query(default_cs, [0.0, 0.0], [1.0, 1.0])
+    # a roadmap keeps the C-space it was loaded for: its queries cannot run on another scene's
+    assert back.cspace is clutter_cs and clutter_rm.cspace is clutter_cs
+    q = clutter.queries[0]
+    a, b = back.query(q["start_rad"], q["goal_rad"]), clutter_rm.query(q["start_rad"], q["goal_rad"])
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
 
 
 def test_build_parameters(clutter_cs):

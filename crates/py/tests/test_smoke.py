@@ -35,7 +35,7 @@ def test_exceptions_carry_their_reason(default_scene, default_cs):
     start = default_scene.queries[0]["start_rad"]
     # the bottle's first taught reading puts the tip on the bottle: the goal collides
     with pytest.raises(twolink.CollisionError) as e:
-        rm.query(default_cs, start, [0.9798, -1.6167])
+        rm.query(start, [0.9798, -1.6167])
     assert isinstance(e.value, twolink.NoPathError)
     assert e.value.reason == str(e.value)
     assert e.value.reason.startswith("goal (0.979800, -1.616700) rad is in collision: link 2 hits obstacles[0]")

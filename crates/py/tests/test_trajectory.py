@@ -78,7 +78,7 @@ def test_linear_profile_and_limits_timing():
 
 def test_from_a_path_and_the_torques(clutter, clutter_cs, clutter_rm):
     q = clutter.queries[0]
-    p = clutter_rm.query(clutter_cs, q["start_rad"], q["goal_rad"])
+    p = clutter_rm.query(q["start_rad"], q["goal_rad"])
     traj = twolink.Trajectory(p)
     np.testing.assert_array_equal(traj.waypoints, p.waypoints)
     tau = traj.torque(clutter.arm)

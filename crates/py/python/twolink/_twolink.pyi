@@ -243,7 +243,7 @@ class Path:
 
 @final
 class Roadmap:
-    """A seeded probabilistic roadmap on a C-space."""
+    """A seeded probabilistic roadmap on a C-space; its queries run on that C-space."""
 
     @staticmethod
     def build(
@@ -265,9 +265,10 @@ class Roadmap:
     def nodes(self) -> _F: ...
     @property
     def edges(self) -> NDArray[np.int64]: ...
+    @property
+    def cspace(self) -> CSpace: ...
     def query(
         self,
-        cs: CSpace,
         start: ArrayLike,
         goal: ArrayLike,
         *,
