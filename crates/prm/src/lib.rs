@@ -66,5 +66,6 @@ pub use nopath::{End, Length, NoPath, Sparse};
 pub use path::{PathPlan, Source};
 pub use roadmap::{Roadmap, RoadmapStats};
 pub use spec::{
-    Connection, Cost, MAX_NEIGHBORS, MAX_NODES, Method, RoadmapParams, RoadmapSpec, SearchParams, SearchSpec,
+    Connection, Cost, Fallback, MAX_NEIGHBORS, MAX_NODES, Method, RoadmapParams, RoadmapSpec, SearchParams,
+    SearchSpec,
 };

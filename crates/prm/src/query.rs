@@ -8,7 +8,8 @@
 //! segment between them is free.
 //!
 //! Reasons, in order: start/goal beyond the limits or in collision (which link hits which
-//! obstacle); then, after a failed search, the grid planner decides: no grid path → start and
+//! obstacle); then, after a failed search, the grid planner answers instead when
+//! `params.fallback` is [`Fallback::Grid`] (its path, or "no path exists"); otherwise it decides: no grid path → start and
 //! goal lie in different free regions ([`NoPath::Separated`]); a grid path but a failed random
 //! walk that A* on the same roadmap would not fail → [`NoPath::WalkFailed`]; otherwise the roadmap
 //! is too sparse ([`NoPath::TooSparse`], with where: start or goal not attached, or
@@ -23,7 +24,7 @@ use crate::nopath::{End, Length, NoPath, Sparse};
 use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, path_cost, segment_cost};
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
-use crate::spec::{Cost, Method, SearchParams};
+use crate::spec::{Cost, Fallback, Method, SearchParams};
 
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.
@@ -78,7 +79,9 @@ impl Attached<'_> {
 impl Roadmap {
     /// Plans a path from `start` to `goal` on this roadmap (see the module doc), with
     /// `params.method` = `astar`, `random-walk` (which draws from `rng`) or `grid` (the grid
-    /// planner, [`plan_grid`]; the roadmap is not used). The arm is the C-space's.
+    /// planner, [`plan_grid`]; the roadmap is not used). The arm is the C-space's. When the
+    /// roadmap search finds nothing and `params.fallback` is [`Fallback::Grid`], the answer is
+    /// the grid planner's.
     ///
     /// # Errors
     /// A [`NoPath`] reason: [`NoPath::WrongScene`] when the roadmap was built on another
@@ -140,6 +143,9 @@ impl Roadmap {
             Some((nodes, source)) => {
                 let raw: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
                 finish(cspace, self.metric(), arm, raw, params, source)
+            }
+            None if params.fallback == Fallback::Grid => {
+                plan_grid(cspace, self.metric(), start, goal, params)
             }
             None => Err(self.diagnose(cspace, &g, arm, params)),
         }

@@ -244,6 +244,30 @@ impl Cost {
     }
 }
 
+/// What a roadmap query does when its search finds nothing although start and goal are free.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Fallback {
+    /// Say why ([`crate::NoPath::TooSparse`], [`crate::NoPath::WalkFailed`] or
+    /// [`crate::NoPath::Separated`]): the thesis' behaviour, and the default.
+    #[default]
+    None,
+    /// Answer with the grid planner ([`crate::plan_grid`], source `grid`) when the C-space grid
+    /// has a path; a narrow passage the roadmap missed then costs one grid search instead of a
+    /// failure. "No path exists" is still said when the grid has none.
+    Grid,
+}
+
+impl Fallback {
+    /// The scene-file name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fallback::None => "none",
+            Fallback::Grid => "grid",
+        }
+    }
+}
+
 /// The `[search]` table of a scene file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -261,6 +285,9 @@ pub struct SearchSpec {
     pub walk_steps: usize,
     /// Random walk: edges drawn at random at each step, the best of which is taken (default 3).
     pub walk_edges: usize,
+    /// When the roadmap search finds nothing: `"none"` (default: say why) or `"grid"` (answer
+    /// with the grid planner when the grid has a path).
+    pub fallback: Fallback,
 }
 
 impl Default for SearchSpec {
@@ -273,6 +300,7 @@ impl Default for SearchSpec {
             walks: p.walks,
             walk_steps: p.walk_steps,
             walk_edges: p.walk_edges,
+            fallback: p.fallback,
         }
     }
 }
@@ -291,6 +319,7 @@ impl SearchSpec {
             walks: self.walks,
             walk_steps: self.walk_steps,
             walk_edges: self.walk_edges,
+            fallback: self.fallback,
         };
         p.validate()?;
         Ok(p)
@@ -312,6 +341,8 @@ pub struct SearchParams {
     pub walk_steps: usize,
     /// Random walk: edges drawn per step (default 3).
     pub walk_edges: usize,
+    /// When the roadmap search finds nothing (default [`Fallback::None`]: say why).
+    pub fallback: Fallback,
 }
 
 impl Default for SearchParams {
@@ -323,6 +354,7 @@ impl Default for SearchParams {
             walks: 20,
             walk_steps: 1000,
             walk_edges: 3,
+            fallback: Fallback::None,
         }
     }
 }

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles, Part};
 use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
 use twolink_prm::{
-    Connection, Cost, End, Error, Method, NoPath, PathPlan, Roadmap, RoadmapParams, RoadmapSpec,
+    Connection, Cost, End, Error, Fallback, Method, NoPath, PathPlan, Roadmap, RoadmapParams, RoadmapSpec,
     SearchParams, Source, Sparse, plan_grid,
 };
 
@@ -491,6 +491,46 @@ fn a_too_sparse_roadmap_gets_its_own_reason() {
     let e = rm.query(&pocket, s, g, &SearchParams::default(), &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::TooSparse { detail: Sparse::StartNotAttached { k: 3 }, .. }), "{e}");
     assert!(e.to_string().contains("the start sees none of its 3 nearest roadmap nodes"), "{e}");
+}
+
+#[test]
+fn the_grid_fallback_answers_where_the_roadmap_is_too_sparse_and_only_there() {
+    let arm = Arm::sim();
+    // the joint-space wall with a 0.1 rad gap of the test above
+    let cs = cspace(&arm, &[jbox([-0.2, -3.1], [0.2, 1.0]), jbox([-0.2, 1.1], [0.2, 3.1])], 2.0);
+    let (a, b) = (JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0));
+    let sparse = roadmap(&cs, 30, 2);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let grid = plan_grid(&cs, sparse.metric(), a, b, &SearchParams::default()).unwrap();
+    for method in [Method::Astar, Method::RandomWalk] {
+        let fallback = SearchParams { fallback: Fallback::Grid, ..search(method, true) };
+        assert!(sparse.query(&cs, a, b, &search(method, true), &mut rng).is_err());
+        let p = sparse.query(&cs, a, b, &fallback, &mut rng).unwrap();
+        // the grid planner's own answer, through the gap
+        assert_eq!(p.source, Source::Grid);
+        assert_eq!(p.waypoints, grid.waypoints);
+        assert_eq!(ends(&p), (a, b));
+        assert_collision_free(&cs, &p.waypoints);
+    }
+    // where the roadmap finds a path, the fallback changes nothing
+    let dense = roadmap(&cs, 800, 2);
+    let (c, d) = (JointPos::new(-1.0, -1.0), JointPos::new(-2.0, 1.5));
+    let plain = dense.query(&cs, c, d, &search(Method::Astar, true), &mut rng).unwrap();
+    let with = dense.query(
+        &cs,
+        c,
+        d,
+        &SearchParams { fallback: Fallback::Grid, ..search(Method::Astar, true) },
+        &mut rng,
+    );
+    assert_eq!(with.unwrap(), plain);
+    assert_eq!(plain.source, Source::Astar);
+    // and where no path exists, it still says so
+    let closed = cspace(&arm, &[jbox([-0.2, -3.1], [0.2, 3.1])], 2.0);
+    let rm = roadmap(&closed, 300, 2);
+    let e =
+        rm.query(&closed, a, b, &SearchParams { fallback: Fallback::Grid, ..Default::default() }, &mut rng);
+    assert!(matches!(e, Err(NoPath::Separated { .. })), "{e:?}");
 }
 
 #[test]

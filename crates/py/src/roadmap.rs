@@ -64,6 +64,7 @@ fn search_params(
     method: &str,
     cost: &str,
     shortcut: bool,
+    fallback: &str,
     walks: Option<&Bound<'_, PyAny>>,
     walk_steps: Option<&Bound<'_, PyAny>>,
     walk_edges: Option<&Bound<'_, PyAny>>,
@@ -76,6 +77,7 @@ fn search_params(
         method: convert::choice(method, "method")?,
         cost: convert::choice(cost, "cost")?,
         shortcut,
+        fallback: convert::choice(fallback, "fallback")?,
         walks: n(walks, "walks", d.walks)?,
         walk_steps: n(walk_steps, "walk_steps", d.walk_steps)?,
         walk_edges: n(walk_edges, "walk_edges", d.walk_edges)?,
@@ -181,11 +183,12 @@ impl Roadmap {
 
     /// Plans a path from `start` to `goal` on the roadmap's C-space: `method` `"astar"` (optimal on the roadmap for the
     /// cost), `"random-walk"` (the thesis' search, drawing from `seed`) or `"grid"` (the grid
-    /// planner); `cost` `"joint"` or `"tip"`; shortcut the result. Raises `NoPathError` (or
+    /// planner); `cost` `"joint"` or `"tip"`; shortcut the result; `fallback="grid"` answers with
+    /// the grid planner when the roadmap search finds nothing but the grid has a path. Raises `NoPathError` (or
     /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
     /// is released meanwhile.
-    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, seed = None,
-                        walks = None, walk_steps = None, walk_edges = None))]
+    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, fallback = "none",
+                        seed = None, walks = None, walk_steps = None, walk_edges = None))]
     #[allow(clippy::too_many_arguments)]
     fn query(
         &self,
@@ -195,13 +198,14 @@ impl Roadmap {
         method: &str,
         cost: &str,
         shortcut: bool,
+        fallback: &str,
         seed: Option<&Bound<'_, PyAny>>,
         walks: Option<&Bound<'_, PyAny>>,
         walk_steps: Option<&Bound<'_, PyAny>>,
         walk_edges: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Path> {
         let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
-        let params = search_params(method, cost, shortcut, walks, walk_steps, walk_edges)?;
+        let params = search_params(method, cost, shortcut, fallback, walks, walk_steps, walk_edges)?;
         let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(self.seed);
         let (rm, cs) = (&*self.inner, &*self.cspace.get().inner);
         enter(py, move || {

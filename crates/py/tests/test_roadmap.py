@@ -127,6 +127,17 @@ def test_grid_planner_and_no_path():
     assert_path_free(gap, p.waypoints, [-1.0, 0.0], [1.0, 0.0])
     short = twolink.plan_grid(gap, [-1.0, 0.0], [1.0, 0.0])
     assert short.joint_length_rad <= p.joint_length_rad
+    # a roadmap too sparse for the gap says so; with the grid fallback it answers the grid's path
+    sparse = twolink.Roadmap.build(gap, nodes=10, seed=1)
+    with pytest.raises(twolink.NoPathError, match="too sparse"):
+        sparse.query([-1.0, 0.0], [1.0, 0.0])
+    fb = sparse.query([-1.0, 0.0], [1.0, 0.0], fallback="grid")
+    assert fb.source == "grid"
+    np.testing.assert_array_equal(fb.waypoints, short.waypoints)
+    with pytest.raises(twolink.NoPathError, match="different free regions"):
+        rm.query([-1.0, 0.0], [1.0, 0.0], fallback="grid")
+    with pytest.raises(ValueError, match="fallback: unknown variant"):
+        rm.query([-1.0, 0.0], [1.0, 0.0], fallback="rrt")
 
 
 def test_check_path_the_thesis_path():

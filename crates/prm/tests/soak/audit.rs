@@ -1,8 +1,8 @@
 //! The checks every planner answer must pass, on the scenarios of `scenario.rs` (shared the same
 //! way by the soak test and the `pipeline` fuzz target).
 //!
-//! [`audit`] runs each query with A* and the random walk (shortcut off and on) on the roadmap and
-//! with the grid planner, and checks:
+//! [`audit`] runs each query with A* and the random walk (shortcut off and on) on the roadmap, with
+//! A* falling back to the grid planner ([`Fallback::Grid`]), and with the grid planner, and checks:
 //! - every returned path starts and ends at the query's ends (within the 1e-9 rad at which the
 //!   planner takes two configurations for one), every segment of it (and of the path before
 //!   shortcutting) passes [`CSpace::segment_free`], and, on a certified C-space, every
@@ -12,8 +12,9 @@
 //!   walk on the same roadmap (both before shortcutting);
 //! - each "no path" reason is true: beyond the limits, in collision by the exact geometry, in a
 //!   blocked cell; "no path exists" only where the grid planner ([`plan_grid`]) finds none, "too
-//!   sparse" and "walk failed" only where it finds one; and the grid planner's yes/no agrees with
-//!   an independent breadth-first search over the free cells.
+//!   sparse" and "walk failed" only where it finds one; with the grid fallback, a path exactly
+//!   where the grid planner finds one; and the grid planner's yes/no agrees with an independent
+//!   breadth-first search over the free cells.
 //!
 //! A failed check is a *violation*: counted in the [`Tally`] with a description (the soak test
 //! fails at the end if there is any; the fuzz target panics at once).
@@ -28,7 +29,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use twolink_cspace::{CSpace, CollisionMode, Obstacles};
 use twolink_kin::{JointMetric, JointPos, interpolate};
-use twolink_prm::{Cost, Method, NoPath, PathPlan, Roadmap, SearchParams, Source, plan_grid};
+use twolink_prm::{Cost, Fallback, Method, NoPath, PathPlan, Roadmap, SearchParams, Source, plan_grid};
 
 use crate::scenario::Scenario;
 
@@ -43,6 +44,8 @@ pub enum Class {
     FoundWalk,
     /// A path from the grid planner.
     FoundGrid,
+    /// A path from the grid planner after A* on the roadmap found none ([`Fallback::Grid`]).
+    FoundFallback,
     /// Start or goal beyond the joint limits.
     BeyondLimits,
     /// Start or goal in collision by the exact geometry.
@@ -64,6 +67,7 @@ impl fmt::Display for Class {
             Class::FoundAstar => "found by A* (shortcut off/on)",
             Class::FoundWalk => "found by the random walk (shortcut off/on)",
             Class::FoundGrid => "found by the grid planner",
+            Class::FoundFallback => "found by the grid fallback after A* found none",
             Class::BeyondLimits => "start or goal beyond the joint limits",
             Class::InCollision => "start or goal in collision (exact geometry)",
             Class::BlockedCell => "start or goal in a blocked cell (within the certified bound)",
@@ -79,7 +83,7 @@ impl fmt::Display for Class {
 pub struct Tally {
     /// Scenarios audited.
     pub scenes: u64,
-    /// Queries run (each with five planner runs).
+    /// Queries run (each with six planner runs).
     pub queries: u64,
     /// Planner answers.
     pub answers: u64,
@@ -127,7 +131,10 @@ impl Tally {
         let mut row = |k: &dyn fmt::Display, v: u64| s.push_str(&format!("| {k} | {v} |\n"));
         row(&"scenes", self.scenes);
         row(&"queries", self.queries);
-        row(&"planner answers (A*, A* + shortcut, walk, walk + shortcut, grid + shortcut)", self.answers);
+        row(
+            &"planner answers (A*, A* + shortcut, walk, walk + shortcut, A* + shortcut + grid fallback, grid + shortcut)",
+            self.answers,
+        );
         for (c, n) in &self.classes {
             row(c, *n);
         }
@@ -167,7 +174,8 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
         let b = b.resolve(&cs, Some(a));
         t.queries += 1;
         let label = format!("{label}, query {k} from {a} to {b}");
-        let params = |method, shortcut| SearchParams { method, shortcut, ..s.search };
+        let params =
+            |method, shortcut| SearchParams { method, shortcut, fallback: Fallback::None, ..s.search };
         let reference = plan_grid(&cs, rm.metric(), a, b, &params(Method::Grid, false));
         if let Ok(p) = &reference {
             check_path(&cs, &rm, s, p, (a, b), t, &format!("{label} (grid planner, shortcut off)"));
@@ -181,29 +189,34 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
             );
         }
         let mut raw_cost = [None; 2];
-        for (method, shortcut) in [
-            (Method::Astar, false),
-            (Method::Astar, true),
-            (Method::RandomWalk, false),
-            (Method::RandomWalk, true),
-            (Method::Grid, true),
+        for (method, shortcut, fallback) in [
+            (Method::Astar, false, Fallback::None),
+            (Method::Astar, true, Fallback::None),
+            (Method::RandomWalk, false, Fallback::None),
+            (Method::RandomWalk, true, Fallback::None),
+            (Method::Astar, true, Fallback::Grid),
+            (Method::Grid, true, Fallback::None),
         ] {
             t.answers += 1;
-            let run =
-                format!("{label} ({}, shortcut {})", method.as_str(), if shortcut { "on" } else { "off" });
-            let answer = rm.query(&cs, a, b, &params(method, shortcut), &mut rng);
+            let run = format!(
+                "{label} ({}, shortcut {}, fallback {})",
+                method.as_str(),
+                if shortcut { "on" } else { "off" },
+                fallback.as_str()
+            );
+            let answer =
+                rm.query(&cs, a, b, &SearchParams { fallback, ..params(method, shortcut) }, &mut rng);
             match &answer {
                 Ok(p) => {
-                    t.add(match method {
-                        Method::Astar => Class::FoundAstar,
-                        Method::RandomWalk => Class::FoundWalk,
-                        _ => Class::FoundGrid,
-                    });
-                    let source = match method {
-                        Method::Astar => Source::Astar,
-                        Method::RandomWalk => Source::RandomWalk,
-                        _ => Source::Grid,
+                    let (class, source) = match method {
+                        Method::Astar if fallback == Fallback::Grid && p.source == Source::Grid => {
+                            (Class::FoundFallback, Source::Grid)
+                        }
+                        Method::Astar => (Class::FoundAstar, Source::Astar),
+                        Method::RandomWalk => (Class::FoundWalk, Source::RandomWalk),
+                        _ => (Class::FoundGrid, Source::Grid),
                     };
+                    t.add(class);
                     if p.source != source {
                         t.violation(false, format!("{run}: the path's source is {:?}", p.source));
                     }
@@ -219,6 +232,9 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
                     let class = classify(e);
                     if let Some(c) = class {
                         t.add(c);
+                    }
+                    if fallback == Fallback::Grid && reference.is_ok() {
+                        t.violation(false, format!("{run}: says {e:?} though the grid planner has a path"));
                     }
                     if let Some(problem) = check_reason(&cs, s, e, class, &reference) {
                         t.violation(false, format!("{run}: {problem}"));

@@ -275,6 +275,7 @@ class Roadmap:
         method: Literal["astar", "random-walk", "grid"] = ...,
         cost: Literal["joint", "tip"] = ...,
         shortcut: bool = ...,
+        fallback: Literal["none", "grid"] = ...,
         seed: _Int | None = ...,
         walks: _Int | None = ...,
         walk_steps: _Int | None = ...,
