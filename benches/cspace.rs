@@ -87,5 +87,10 @@ fn cspace(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, cspace);
+criterion_group! {
+    name = benches;
+    // criterion's plots are drawn by plotters with the workspace's embedded font
+    config = { twolink::register_fonts(); Criterion::default() };
+    targets = cspace
+}
 criterion_main!(benches);

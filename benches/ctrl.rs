@@ -60,5 +60,10 @@ fn ctrl(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ctrl);
+criterion_group! {
+    name = benches;
+    // criterion's plots are drawn by plotters with the workspace's embedded font
+    config = { twolink::register_fonts(); Criterion::default() };
+    targets = ctrl
+}
 criterion_main!(benches);

@@ -23,5 +23,10 @@ fn kin(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, kin);
+criterion_group! {
+    name = benches;
+    // criterion's plots are drawn by plotters with the workspace's embedded font
+    config = { twolink::register_fonts(); Criterion::default() };
+    targets = kin
+}
 criterion_main!(benches);

@@ -44,5 +44,10 @@ fn sim(c: &mut Criterion) {
     c.bench_function("plant_step_lab", |b| b.iter(|| plant.step(black_box([0.3, -0.2])).expect("steps")));
 }
 
-criterion_group!(benches, sim);
+criterion_group! {
+    name = benches;
+    // criterion's plots are drawn by plotters with the workspace's embedded font
+    config = { twolink::register_fonts(); Criterion::default() };
+    targets = sim
+}
 criterion_main!(benches);

@@ -32,6 +32,7 @@ mod source;
 mod summary;
 
 pub use error::{Error, Result};
+pub use figures::register_fonts;
 pub use pipeline::{Options, Progress, STAGES, plan, plan_file};
 pub use query::{Goal, Query, QuerySpec};
 pub use scene::{DEFAULT_SCENE_NAME, DEFAULT_SCENE_TOML, MAX_RESOLUTION_DEG, Overrides, Scene, SceneSpec};

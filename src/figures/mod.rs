@@ -40,7 +40,16 @@ pub(crate) trait Figure {
 /// The font family every figure uses.
 pub(crate) const FONT: &str = "sans-serif";
 
-fn register_font() {
+/// Registers the embedded DejaVu Sans (regular and bold) as plotters' `sans-serif` family, once
+/// per process. The figures call it themselves; anything else drawing with plotters in the same
+/// process — criterion's plots in `benches/` — needs it too, because the workspace builds plotters
+/// with its pure-Rust text renderer (`ab_glyph`), which has no system fonts to fall back on.
+///
+/// ```
+/// twolink::register_fonts();
+/// twolink::register_fonts(); // again: a no-op
+/// ```
+pub fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TTF shipped by the dejavu crate; a failure would leave text
@@ -52,7 +61,7 @@ fn register_font() {
 
 /// Draws `fig` into `<stem>.png` (and `<stem>.svg` when `svg`) in the staging folder.
 pub(crate) fn render(staging: &mut Staging, stem: &str, fig: &impl Figure, svg: bool) -> Result<()> {
-    register_font();
+    register_fonts();
     let (w, h) = fig.size();
     let name = format!("{stem}.png");
     let fail = |name: &str, e: &dyn std::fmt::Display| Error::Figure {
