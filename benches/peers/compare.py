@@ -4,7 +4,8 @@
 For every scene in ``scenes/peers/`` and every query with a joint goal, in one process:
 
 * **twolink**: the scene's C-space (``Scene.cspace()``), ``Roadmap.build`` (1000 nodes, K = 15,
-  seed 1), then ``Roadmap.query`` (A*, joint-space cost, shortcut), timed as build and query;
+  seed 1), then ``Roadmap.query`` (A*, joint-space cost, shortcut), timed as build and query,
+  also with ``fallback="grid"`` (the grid planner answers where the roadmap finds nothing);
   and ``plan_grid`` (A* on the 8-connected grid, shortcut), twolink's resolution-complete planner.
 * **OMPL** (the PyPI wheel's Python bindings): PRM (a roadmap of 1000 milestones, K = 15, grown
   by ``growRoadmap`` once per scene and reused by its queries, as twolink's is; each ``solve``
@@ -220,10 +221,10 @@ def ompl_solve(osp: OmplSpace, planner, start, goal, time_limit_s: float, counte
 # --- twolink -----------------------------------------------------------------------------------
 
 
-def twolink_query(rm, cs, start, goal) -> dict:
+def twolink_query(rm, cs, start, goal, fallback: str = "none") -> dict:
     t0 = time.perf_counter()
     try:
-        p = rm.query(start, goal, method="astar", cost="joint", shortcut=True)
+        p = rm.query(start, goal, method="astar", cost="joint", shortcut=True, fallback=fallback)
         rec = {"found": True, "path": np.asarray(p.waypoints, dtype=float)}
     except twolink.TwolinkError as e:  # NoPathError, CollisionError: a reason, not a crash
         rec = {"found": False, "reason": f"{type(e).__name__}: {e}"}
@@ -381,6 +382,9 @@ def run_scene(path: Path, args, costs_out: dict) -> dict:
         tl = twolink_query(rm, cs, start, goal)
         judge(tl, cs, limits, start, goal, grid_opt)
         qrec["runs"]["twolink"] = tl
+        fb = twolink_query(rm, cs, start, goal, fallback="grid")
+        judge(fb, cs, limits, start, goal, grid_opt)
+        qrec["runs"]["twolink-fallback"] = fb
         gr = grid_query(cs, start, goal, shortcut=True)
         judge(gr, cs, limits, start, goal, grid_opt)
         qrec["runs"]["twolink-grid"] = gr
@@ -453,7 +457,7 @@ def run_scene(path: Path, args, costs_out: dict) -> dict:
 
 
 def tools() -> list[str]:
-    return ["twolink", "twolink-grid"] + [f"{p}/{v}" for v, _, _ in VARIANTS for p in PLANNERS]
+    return ["twolink", "twolink-fallback", "twolink-grid"] + [f"{p}/{v}" for v, _, _ in VARIANTS for p in PLANNERS]
 
 
 def build_ms(scene: dict, tool: str) -> float:
@@ -461,7 +465,7 @@ def build_ms(scene: dict, tool: str) -> float:
     planner the C-space, OMPL's PRM its roadmap; the grid checker's OMPL runs also need twolink's
     C-space (counted). RRTConnect and PRM* have no separate build."""
     b = scene["twolink_build"]
-    if tool == "twolink":
+    if tool in ("twolink", "twolink-fallback"):
         return b["cspace_ms"] + b["roadmap_ms"]
     if tool == "twolink-grid":
         return b["cspace_ms"]
@@ -563,7 +567,11 @@ def summarize(results: list[dict], costs: dict) -> tuple[str, list[dict]]:
                 "exact": "exact (parry), 0.5°",
                 "exact-coarse": "exact (parry), 4.95° (OMPL default)",
             }[tool.split("/")[1]]
-        name = {"twolink": "twolink PRM + A*", "twolink-grid": "twolink grid A*"}.get(tool, tool.split("/")[0])
+        name = {
+            "twolink": "twolink PRM + A*",
+            "twolink-fallback": "twolink PRM + A*, grid fallback",
+            "twolink-grid": "twolink grid A*",
+        }.get(tool, tool.split("/")[0])
         md.append(
             f"| {name} | {chk} | {found_solv}/{n_solvable} | {clean} | {coll_s} | {nopath} | "
             f"{fmt_ms(median(r['build_ms'] for r in rs))} | {fmt_ms(median(r['query_ms'] for r in solv))} | "
