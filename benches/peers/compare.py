@@ -689,7 +689,7 @@ def head_to_head(rows: list[dict]) -> str:
         "OMPL faster, single query | OMPL faster than twolink's query alone |",
         "|---|---|---|---|---|---|",
     ]
-    for tool in tools()[2:]:
+    for tool in [t for t in tools() if not t.startswith("twolink")]:
         pairs = []
         for (sc, q, t), r in by.items():
             if t != tool:
