@@ -453,13 +453,18 @@ fn the_grid_planner_reaches_the_cells_centred_beyond_the_limits() {
     }
 }
 
+/// A wall in joint space across q1 = ±0.2 rad with a 0.1 rad gap at q2 = 1.0–1.1 rad (2° grid),
+/// a query from one side to the other, and a 30-node roadmap that does not cross the gap.
+fn wall_with_a_gap(arm: &Arm) -> (CSpace, JointPos, JointPos, Roadmap) {
+    let cs = cspace(arm, &[jbox([-0.2, -3.1], [0.2, 1.0]), jbox([-0.2, 1.1], [0.2, 3.1])], 2.0);
+    let sparse = roadmap(&cs, 30, 2);
+    (cs, JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0), sparse)
+}
+
 #[test]
 fn a_too_sparse_roadmap_gets_its_own_reason() {
     let arm = Arm::sim();
-    // a wall in joint space with a 0.1 rad gap
-    let cs = cspace(&arm, &[jbox([-0.2, -3.1], [0.2, 1.0]), jbox([-0.2, 1.1], [0.2, 3.1])], 2.0);
-    let (a, b) = (JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0));
-    let sparse = roadmap(&cs, 30, 2);
+    let (cs, a, b, sparse) = wall_with_a_gap(&arm);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for method in [Method::Astar, Method::RandomWalk] {
         let e = sparse.query(&cs, a, b, &search(method, true), &mut rng).unwrap_err();
@@ -496,10 +501,7 @@ fn a_too_sparse_roadmap_gets_its_own_reason() {
 #[test]
 fn the_grid_fallback_answers_where_the_roadmap_is_too_sparse_and_only_there() {
     let arm = Arm::sim();
-    // the joint-space wall with a 0.1 rad gap of the test above
-    let cs = cspace(&arm, &[jbox([-0.2, -3.1], [0.2, 1.0]), jbox([-0.2, 1.1], [0.2, 3.1])], 2.0);
-    let (a, b) = (JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0));
-    let sparse = roadmap(&cs, 30, 2);
+    let (cs, a, b, sparse) = wall_with_a_gap(&arm);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let grid = plan_grid(&cs, sparse.metric(), a, b, &SearchParams::default()).unwrap();
     for method in [Method::Astar, Method::RandomWalk] {
