@@ -4,9 +4,9 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: test test-rust test-python python-binding bench-python run peers
+.PHONY: test test-rust test-python test-js test-browser python-binding bench-python bench-serve run peers
 
-test: test-rust test-python
+test: test-rust test-python test-js test-browser
 
 test-rust:
 	cargo test --locked
@@ -27,6 +27,28 @@ test-python: python-binding
 	$(PY) -m mypy.stubtest twolink._twolink
 	$(PY) -m mypy --strict examples/quickstart.py crates/py/bench/query_overhead.py
 	$(PY) -m pytest -q crates/py/tests crates/sim/tests/python tests/python
+
+# The page of `plan serve`: its pure ES modules under node's own test runner (no npm packages).
+test-js:
+	node --test tests/js/
+
+# `plan serve` in a real browser: Debian's Chromium (installed when missing; never
+# `playwright install`) driven by Playwright's Python client from .venv, against the debug `plan`
+# binary that `cargo test` built; paths are re-checked with the binding.
+$(VENV)/.browser-ready: $(VENV)/.ready tests/browser/requirements.txt
+	tests/browser/ensure-chromium.sh
+	$(PY) -m pip install --quiet -r tests/browser/requirements.txt
+	touch $@
+
+test-browser: python-binding $(VENV)/.browser-ready
+	cargo build --locked --bin plan
+	$(PY) -m pytest -q tests/browser/test_serve.py
+
+# The page's speed on the release binary (docs/benchmarks.md, "plan serve"): drag end to path
+# drawn, and the WebSocket round trip while dragging. Numbers, not a pass/fail test.
+bench-serve: $(VENV)/.browser-ready
+	cargo build --release --locked --bin plan
+	TWOLINK_PLAN_BIN=target/release/plan $(PY) tests/browser/bench_serve.py
 
 # The Python overhead of a roadmap query against criterion's prm/query_astar_shortcut: a release
 # wheel in its own venv (.venv-bench), then the timeit script.

@@ -28,12 +28,13 @@ mod pipeline;
 pub mod planner;
 mod query;
 mod scene;
+pub mod serve;
 mod source;
 mod summary;
 
 pub use error::{Error, Result};
 pub use figures::register_fonts;
-pub use pipeline::{Options, Progress, STAGES, plan, plan_file};
+pub use pipeline::{Motion, Options, Planned, Prepared, Progress, STAGES, plan, plan_file, plan_in_memory};
 pub use query::{Goal, Query, QuerySpec};
 pub use scene::{DEFAULT_SCENE_NAME, DEFAULT_SCENE_TOML, MAX_RESOLUTION_DEG, Overrides, Scene, SceneSpec};
 pub use summary::{

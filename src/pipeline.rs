@@ -548,3 +548,6 @@ fn torque_figure(k: usize, torque: &TorqueProfile, run: Option<&Run>) -> Panels 
 }
 
 use plotters::style::RGBColor;
+
+mod memory;
+pub use memory::{Motion, Planned, Prepared, plan_in_memory};

@@ -14,7 +14,7 @@ use twolink_prm::{NoPath, PathPlan, Roadmap as PrmRoadmap, SearchParams};
 pub type Path = PathPlan;
 
 /// The roadmap of a run, and the generator its queries draw from.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Roadmap {
     roadmap: PrmRoadmap,
     rng: ChaCha8Rng,

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use clap::{Parser, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use twolink::planner::Method;
 use twolink::sim::PlantPreset;
@@ -23,6 +23,7 @@ Examples:
   plan my.toml --out out --no-sim       plan and time the paths, skip the physics runs
   plan my.toml --out out --plant ideal --method random-walk --seed 7
   plan my.toml --out out2 --roadmap out/roadmap.json   reuse the roadmap of an earlier run
+  plan serve my.toml --port 0           the interactive page for a scene (prints its URL)
 
 Outputs in DIR: summary.json (C-space, roadmap, every query: found, waypoints, lengths, reason,
 tracking errors, clearance; timing_ms), cspace.npy (uint8, 1 = free, row i = q1), roadmap.json
@@ -37,8 +38,19 @@ outputs; 1 any other failure. The scene format: docs/scene.md.";
 /// Plans collision-free motions for a two-link arm, times them into trajectories, follows them
 /// in closed loop on a physics plant, and writes logs and figures.
 #[derive(Debug, Parser)]
-#[command(name = "plan", version, about, after_help = AFTER_HELP)]
+#[command(
+    name = "plan",
+    version,
+    about,
+    after_help = AFTER_HELP,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 struct Cli {
+    /// A command other than running a scene (which is the default).
+    #[command(subcommand)]
+    command: Option<Command>,
+
     /// The scene file (TOML; see docs/scene.md). Without it, the built-in default scene.
     scene: Option<PathBuf>,
 
@@ -84,6 +96,30 @@ struct Cli {
     /// stderr).
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// The subcommands. Without one, `plan [SCENE] --out DIR` runs the scene.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Serve the interactive page for a scene on a local port: drag the start and goal, teach
+    /// obstacles, watch the path change live, run and replay it, download the scene. Prints the
+    /// URL as the first line on stdout and runs until Ctrl-C (SIGINT) or SIGTERM.
+    Serve(ServeArgs),
+}
+
+#[derive(Debug, Args)]
+struct ServeArgs {
+    /// The scene file (TOML; see docs/scene.md). Without it, the built-in default scene.
+    scene: Option<PathBuf>,
+
+    /// The port (0 picks a free one).
+    #[arg(long, value_name = "N", default_value_t = 8765)]
+    port: u16,
+
+    /// The address to bind. Anything but a loopback address exposes the app, which has no
+    /// authentication, to the network.
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    host: std::net::IpAddr,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -170,6 +206,10 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
+    match &cli.command {
+        Some(Command::Serve(args)) => return serve(args),
+        None => {}
+    }
     if cli.example {
         print!("{}", twolink::DEFAULT_SCENE_TOML);
         return Ok(());
@@ -212,6 +252,32 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         print_summary(&summary, out);
     }
     Ok(())
+}
+
+fn serve(args: &ServeArgs) -> anyhow::Result<()> {
+    let (scene_toml, scene_name, base_dir) = match &args.scene {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|error| twolink::Error::Read { path: path.clone(), error })?;
+            let base = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+            (text, path.display().to_string(), base)
+        }
+        None => {
+            (twolink::DEFAULT_SCENE_TOML.to_string(), twolink::DEFAULT_SCENE_NAME.to_string(), ".".into())
+        }
+    };
+    if !args.host.is_loopback() {
+        eprintln!(
+            "warning: serving on {}: the app has no authentication, anyone who can reach this address can use it",
+            args.host
+        );
+    }
+    let options =
+        twolink::serve::ServeOptions { scene_toml, scene_name, base_dir, host: args.host, port: args.port };
+    twolink::serve::serve(options, twolink::serve::print_url).map_err(|e| match e {
+        twolink::serve::ServeError::Scene(e) => anyhow::Error::new(e),
+        other => anyhow::Error::new(other),
+    })
 }
 
 fn print_summary(s: &Summary, out: &std::path::Path) {
