@@ -306,7 +306,9 @@ def test_run_on_the_lab_plant_then_play_pause_step_and_scrub(page: Page) -> None
     assert page.evaluate("() => document.getElementById('time').value") == f"{t:.2f} s"
     shot = os.environ.get("TWOLINK_SCREENSHOT")
     if shot:
-        page.screenshot(path=shot, full_page=True)
+        page.set_viewport_size({"width": 1280, "height": 720})
+        page.wait_for_timeout(200)
+        page.screenshot(path=shot)
 
 
 def test_the_downloaded_scene_runs_unchanged_with_plan(page: Page) -> None:
