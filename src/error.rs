@@ -48,19 +48,27 @@ pub enum Error {
         error: std::io::Error,
     },
     /// A saved roadmap (`--roadmap`) cannot be used: unreadable, corrupt, another version, or
-    /// built for another scene. The message names the file.
-    #[error("{problem}")]
+    /// built for another scene. The message (prm's) names the file.
+    #[error("{error}")]
     Roadmap {
         /// The file.
         path: PathBuf,
-        /// Why, naming the file.
-        problem: String,
+        /// What prm said.
+        error: twolink_prm::Error,
+    },
+    /// The roadmap cannot be saved as `roadmap.json`.
+    #[error("cannot write {}: {error}", path.display())]
+    SaveRoadmap {
+        /// The file.
+        path: PathBuf,
+        /// What prm said.
+        error: twolink_prm::Error,
     },
     /// The planner failed outside a query (not the user's input).
-    #[error("roadmap: {problem}")]
+    #[error("roadmap: {error}")]
     Planner {
         /// What prm said.
-        problem: String,
+        error: twolink_prm::Error,
     },
     /// A figure cannot be drawn.
     #[error("cannot draw {name}: {problem}")]

@@ -25,7 +25,6 @@ mod error;
 mod figures;
 pub mod output;
 mod pipeline;
-pub mod planner;
 mod query;
 mod scene;
 mod source;
@@ -33,9 +32,12 @@ mod summary;
 
 pub use error::{Error, Result};
 pub use figures::register_fonts;
-pub use pipeline::{Options, Progress, STAGES, plan, plan_file};
-pub use query::{Goal, Query, QuerySpec};
+pub use pipeline::{
+    Answer, Followed, Options, Planned, Progress, QueryOutcome, STAGES, Unsolved, answer_query, build_cspace,
+    build_roadmap, compute, plan, plan_file, query_summary, run_summary, simulate, time_path, write_outputs,
+};
+pub use query::{Goal, Query, QueryKind, QuerySpec};
 pub use scene::{DEFAULT_SCENE_NAME, DEFAULT_SCENE_TOML, MAX_RESOLUTION_DEG, Overrides, Scene, SceneSpec};
 pub use summary::{
-    CSpaceSummary, QuerySummary, RoadmapSummary, RunSummary, Summary, Timing, TrajectorySummary,
+    CSpaceSummary, QuerySummary, RoadmapStats, RoadmapSummary, RunSummary, Summary, Timing, TrajectorySummary,
 };

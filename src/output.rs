@@ -51,6 +51,11 @@ impl Staging {
         self.dir.path().join(name)
     }
 
+    /// Where `name` will be once committed: `out_dir/name`.
+    pub fn final_path(&self, name: &str) -> PathBuf {
+        self.out_dir.join(name)
+    }
+
     /// Opens a staged file for writing.
     ///
     /// # Errors

@@ -1,23 +1,40 @@
 //! The pipeline: scene → C-space → roadmap → each query (XY goals through IK, hand-given paths
-//! checked) → trajectory → closed-loop run on the scene's plant → outputs in a staged folder.
-//! [`plan`] is the one entry point (the `plan` binary and the Python binding call it); it
-//! returns the [`Summary`] it also writes as `summary.json`.
+//! checked) → its [`QuerySummary`] → trajectory → closed-loop run on the scene's plant →
+//! outputs in a staged folder. One function per stage, in that order:
+//!
+//! | stage | function | produces |
+//! |---|---|---|
+//! | C-space | [`build_cspace`] | the grid (`cspace.npy`) |
+//! | roadmap | [`build_roadmap`] | prm's roadmap, built or loaded (`roadmap.json`) |
+//! | each query | [`answer_query`] | the goal configuration and the path, or why there is none |
+//! | its summary | [`query_summary`] | the query's entry of `summary.json` (without trajectory and run) |
+//! | trajectory | [`time_path`] | the timed reference, its table and torque profile (`trajectory_<k>.csv`) |
+//! | run | [`simulate`] | the closed-loop time series (`run_<k>.mcap`) and its [`RunSummary`] |
+//! | outputs | [`write_outputs`] | every file, staged and committed at once |
+//!
+//! [`compute`] runs every stage but the last in memory and writes no file: its [`Planned`]
+//! holds the whole `summary.json` document (what a server answers). [`plan`] is
+//! [`compute`] with the MCAP logs of the runs, followed by [`write_outputs`]; the `plan` binary
+//! and the Python binding call it. Errors stay typed (prm's, ctrl's, sim's, the unsolved
+//! query's [`Unsolved`]) until they are written: the summary's `reason` is the only string.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use twolink_cspace::{CSpace, Checker};
-use twolink_ctrl::{TorqueProfile, Trajectory};
-use twolink_kin::{JointPos, Point2};
+use rand_chacha::ChaCha8Rng;
+use twolink_cspace::{CSpace, Checker, Contact};
+use twolink_ctrl::{Table, TorqueProfile, Trajectory};
+use twolink_kin::{Elbow, JointPos, Point2};
+use twolink_prm::{NoPath, PathPlan, Roadmap, RoadmapSpec};
 use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
 
-use crate::figures::{self, CSpaceFigure, Line, Panel, Panels, QueryMarks, WorkspaceFigure, WsQuery, thin};
+use crate::figures::{self, CSpaceFigure, QueryMarks, WorkspaceFigure, WsQuery, thin};
 use crate::output::{Staging, write_npy_u8, write_trajectory_csv};
-use crate::planner::{self, Path as PlannedPath, Roadmap};
 use crate::query::{Goal, Query, describe_config};
 use crate::scene::cspace_error_for;
 use crate::summary::{
-    CSpaceSummary, QuerySummary, RoadmapSummary, RunSummary, Summary, Timing, TrajectorySummary,
+    CSpaceSummary, QuerySummary, RoadmapStats, RoadmapSummary, RunSummary, Summary, Timing, TrajectorySummary,
 };
 use crate::{Error, Result, Scene};
 
@@ -57,15 +74,98 @@ pub trait Progress {
 
 impl Progress for () {}
 
+/// Everything a run computed, in memory: the `summary.json` document (its `files` empty until
+/// [`write_outputs`]) and what the files are written from.
+#[derive(Debug)]
+pub struct Planned {
+    /// The document, complete but for `files` and the `write` and `figures` times.
+    pub summary: Summary,
+    /// The C-space grid.
+    pub cspace: CSpace,
+    /// The roadmap the queries were answered on.
+    pub roadmap: Roadmap,
+    /// Per query, in the scene's order (as `summary.queries`).
+    pub queries: Vec<QueryOutcome>,
+}
+
+/// What one query came to, beyond its summary entry.
+#[derive(Debug)]
+pub struct QueryOutcome {
+    /// The goal and the path, or why there is none.
+    pub answer: Answer,
+    /// The timed reference and its run, when a path was found.
+    pub followed: Option<Followed>,
+}
+
+/// A found path, timed and (with [`Options::simulate`]) run.
+#[derive(Debug)]
+pub struct Followed {
+    /// The timed reference.
+    pub trajectory: Trajectory,
+    /// Its samples (the rows of `trajectory_<k>.csv`).
+    pub table: Table,
+    /// The inverse-dynamics torque along the table.
+    pub torque: TorqueProfile,
+    /// The closed-loop run, if simulated.
+    pub run: Option<Run>,
+}
+
+/// One query's answer: the goal configuration it resolved to (if any) and the path or why there
+/// is none.
+#[derive(Debug)]
+pub struct Answer {
+    /// The goal configuration (for an XY goal: the IK solution used).
+    pub goal: Option<JointPos>,
+    /// The collision-free path, or why there is none.
+    pub path: std::result::Result<PathPlan, Unsolved>,
+}
+
+/// Why a query has no path. Displays as the summary's `reason`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Unsolved {
+    /// The XY goal is outside the workspace (or the asked elbow branch cannot reach it).
+    #[error("the goal is unreachable: {0}")]
+    Unreachable(twolink_kin::Error),
+    /// Every valid IK solution of the XY goal is in collision.
+    #[error("{}", goal_in_collision(*point, solutions))]
+    GoalInCollision {
+        /// The tip goal, metres.
+        point: Point2,
+        /// Each valid IK solution and its first contact (`None`: free, but too close to an
+        /// obstacle for a certified cell).
+        solutions: Vec<(JointPos, Option<Contact>)>,
+    },
+    /// prm found no path (or the given path is not free).
+    #[error(transparent)]
+    NoPath(NoPath),
+}
+
+fn goal_in_collision(p: Point2, solutions: &[(JointPos, Option<Contact>)]) -> String {
+    let why: Vec<String> = solutions
+        .iter()
+        .map(|(g, contact)| match contact {
+            Some(c) => format!("at {} {c}", describe_config(*g)),
+            None => format!("{} is too close to an obstacle for a certified cell", describe_config(*g)),
+        })
+        .collect();
+    format!(
+        "the goal ({:.4}, {:.4}) m is in collision for every valid IK solution: {}",
+        p.x,
+        p.y,
+        why.join("; ")
+    )
+}
+
 /// Runs `scene` and writes its outputs into `out_dir` (created if needed). Files are staged in a
 /// temporary folder inside `out_dir` and moved to their final names only at the end: on error
 /// nothing is left under a final name.
 ///
 /// # Errors
 /// [`Error::OutputDir`] if `out_dir` is unusable, [`Error::Scene`] for a C-space grid too large
-/// for the resolution, [`Error::Write`], [`Error::Figure`], [`Error::Sim`] or
-/// [`Error::Trajectory`] when a stage fails. An unsolvable query is not an error: its summary
-/// entry says `found: false` and why.
+/// for the resolution, [`Error::Roadmap`] for an unusable `--roadmap` file, [`Error::Write`],
+/// [`Error::SaveRoadmap`], [`Error::Figure`], [`Error::Sim`] or [`Error::Trajectory`] when a
+/// stage fails. An unsolvable query is not an error: its summary entry says `found: false` and
+/// why.
 pub fn plan(
     scene: &Scene,
     out_dir: &Path,
@@ -74,269 +174,485 @@ pub fn plan(
 ) -> Result<Summary> {
     let t_total = Instant::now();
     let mut staging = Staging::new(out_dir)?;
+    let planned = compute_with(scene, options, progress, &mut |k| {
+        let path = staging.path(&format!("run_{k}.mcap"));
+        McapLog::create(&path, &scene.arm, &LogOptions::default())
+            .map(Some)
+            .map_err(|error| Error::Sim { query: k, error })
+    })?;
+    let mut planned = planned;
+    // the output folder's creation counts too
+    planned.summary.timing_ms.total = scene.load_ms + ms(t_total);
+    write_outputs(scene, &planned, options, staging, progress)
+}
+
+/// Runs every stage of `scene` but the outputs, in memory: no file is written, no run is
+/// logged. The returned [`Planned::summary`] is the `summary.json` document [`plan`] would
+/// write, with `files` empty.
+///
+/// # Errors
+/// As [`plan`], but for the output folder and the files.
+pub fn compute(scene: &Scene, options: &Options, progress: &mut dyn Progress) -> Result<Planned> {
+    compute_with(scene, options, progress, &mut |_| Ok(None))
+}
+
+/// The stages up to the runs; `log_for(k)` opens the MCAP log of query `k`'s run (or says
+/// none).
+fn compute_with(
+    scene: &Scene,
+    options: &Options,
+    progress: &mut dyn Progress,
+    log_for: &mut dyn FnMut(usize) -> Result<Option<McapLog>>,
+) -> Result<Planned> {
+    let t_total = Instant::now();
     let mut timing = Timing { scene: scene.load_ms, ..Timing::default() };
 
     progress.start("cspace", None);
     let t = Instant::now();
-    let cspace = CSpace::build(&scene.arm, &scene.obstacles, &scene.cspace)
-        .map_err(|e| cspace_error_for(scene, &e))?;
+    let cspace = build_cspace(scene)?;
     timing.cspace = ms(t);
     progress.finish("cspace");
 
-    let t = Instant::now();
-    let [n1, n2] = cspace.shape();
-    {
-        let w = staging.create("cspace.npy")?;
-        let path = staging.path("cspace.npy");
-        write_npy_u8(w, n1, n2, &cspace.to_u8()).map_err(|error| Error::Write { path, error })?;
-    }
-    timing.write += ms(t);
-
     progress.start("roadmap", None);
     let t = Instant::now();
-    let mut roadmap = match &options.roadmap {
-        Some(file) => planner::load(file, &cspace, &scene.spec.roadmap)
-            .map_err(|e| Error::Roadmap { path: file.clone(), problem: e.to_string() })?,
-        None => planner::build(&cspace, &scene.spec.roadmap)
-            .map_err(|e| Error::Planner { problem: e.to_string() })?,
-    };
+    let mut roadmap = build_roadmap(scene, &cspace, options.roadmap.as_deref())?;
     timing.roadmap = ms(t);
     progress.finish("roadmap");
-    let t = Instant::now();
-    let roadmap_file = staging.path("roadmap.json");
-    planner::save(&roadmap, &roadmap_file).map_err(|e| Error::Write {
-        path: out_dir.join("roadmap.json"),
-        error: std::io::Error::other(e.to_string()),
-    })?;
-    timing.write += ms(t);
 
     progress.start("queries", Some(scene.queries.len() as u64));
-    let mut results = Vec::with_capacity(scene.queries.len());
+    let mut rng = query_rng(&scene.spec.roadmap);
+    let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, &cspace, &mut roadmap, q);
+        let answer = answer_query(scene, &cspace, &mut roadmap, &mut rng, q);
         let plan_ms = ms(t);
         timing.queries += plan_ms;
-        results.push((answer, plan_ms));
+        answers.push((query_summary(k, q, &answer, plan_ms), answer));
         progress.step(&q.label(k));
     }
     progress.finish("queries");
 
     let checker = cspace.checker();
-    let mut summaries = Vec::with_capacity(results.len());
-    let mut ws_queries = Vec::new();
-    let mut marks = Vec::new();
-    let sims = results.iter().filter(|(a, _)| a.path.is_ok()).count();
-    progress.start("simulation", options.simulate.then_some(sims as u64));
-    let mut per_query_figs = Vec::new();
-    for (k, ((answer, plan_ms), q)) in results.into_iter().zip(&scene.queries).enumerate() {
-        let mut s = QuerySummary {
-            index: k,
-            name: q.name.clone(),
-            kind: q.kind().to_string(),
-            start_rad: q.start.to_array(),
-            goal_rad: answer.goal.map(JointPos::to_array),
-            goal_xy_m: match q.goal {
-                Goal::Xy { point, .. } => Some([point.x, point.y]),
-                _ => None,
-            },
-            found: false,
-            source: None,
-            waypoints_rad: Vec::new(),
-            joint_length_rad: 0.0,
-            tip_length_m: 0.0,
-            reason: None,
-            plan_ms,
-            trajectory: None,
-            run: None,
-        };
-        let mut mark = QueryMarks { index: k, start: q.start, goal: answer.goal, path: None };
-        match answer.path {
-            Err(reason) => s.reason = Some(reason),
+    let found = answers.iter().filter(|(_, a)| a.path.is_ok()).count();
+    progress.start("simulation", options.simulate.then_some(found as u64));
+    let mut summaries = Vec::with_capacity(answers.len());
+    let mut queries = Vec::with_capacity(answers.len());
+    for (k, (mut s, answer)) in answers.into_iter().enumerate() {
+        let followed = match &answer.path {
+            Err(_) => None,
             Ok(path) => {
-                s.found = true;
-                s.source = serde_json::to_value(path.source).ok().and_then(|v| v.as_str().map(str::to_owned));
-                s.waypoints_rad = path.waypoints.iter().map(|w| w.to_array()).collect();
-                s.joint_length_rad = path.joint_length_rad;
-                s.tip_length_m = path.tip_length_m;
-                mark.path = Some(path.waypoints.clone());
-
                 let t = Instant::now();
-                // a query whose start and goal coincide is answered by one waypoint; ctrl times
-                // paths of two or more, so the reference holds that pose
-                let timed = match path.waypoints[..] {
-                    [q] => vec![q, q],
-                    _ => path.waypoints.clone(),
-                };
-                let traj = Trajectory::new(&timed, &scene.spec.trajectory)
-                    .map_err(|error| Error::Trajectory { query: k, error })?;
-                let table = traj.table();
-                let torque = TorqueProfile::from_table(&scene.arm, &table);
-                let limit_violation =
-                    table.check(scene.arm.limits(), traj.motion_limits()).err().map(|e| e.to_string());
-                let peaks = table.peaks();
-                let reference_path: Vec<JointPos> = table.rows().iter().map(|r| r.q).collect();
-                let (ref_clear, _) = min_clearance(checker, &reference_path, 1.0 / table.rate_hz());
-                s.trajectory = Some(TrajectorySummary {
-                    duration_s: traj.duration_s(),
-                    motion_end_s: traj.motion_end_s(),
-                    segment_durations_s: traj.segment_durations_s(),
-                    samples: table.len(),
-                    peak_velocity_rad_s: peaks.velocity_rad_s,
-                    peak_acceleration_rad_s2: peaks.acceleration_rad_s2,
-                    peak_torque_nm: torque.peak_nm,
-                    min_clearance_m: ref_clear.map(|c| c.0),
-                    limit_violation,
-                });
+                let (timed, traj_summary) = time_path(scene, checker, k, path)?;
+                s.trajectory = Some(traj_summary);
                 timing.trajectory += ms(t);
-
                 let run = if options.simulate {
                     let t = Instant::now();
-                    let run = simulate(scene, &mut staging, k, &traj)?;
-                    let (clear, _) = min_clearance(checker, &run.measured_path(), scene.plant.step_s);
-                    let errors = run.tracking_errors(&scene.arm);
-                    let last = run.samples.last();
-                    let n = run.samples.len().max(1) as f64;
-                    let sat =
-                        |j: usize| run.samples.iter().filter(|x| x.feedback[j].saturated).count() as f64 / n;
-                    s.run = Some(RunSummary {
-                        plant: plant_name(scene).to_string(),
-                        duration_s: last.map_or(0.0, |x| x.t_s),
-                        max_abs_error_rad: errors.max_abs_rad,
-                        rms_error_rad: errors.rms_rad,
-                        max_tip_error_m: errors.max_tip_m,
-                        final_error_rad: last.map_or([0.0; 2], |x| (x.reference.q - x.q).to_array()),
-                        min_clearance_m: clear.map(|c| c.0),
-                        min_clearance_t_s: clear.map(|c| c.1),
-                        collided: clear.is_some_and(|c| c.0 <= 0.0),
-                        saturated_fraction: [sat(0), sat(1)],
-                    });
+                    let run = simulate(scene, k, &timed.trajectory, log_for(k)?)?;
+                    s.run = Some(run_summary(scene, checker, &run));
                     timing.simulation += ms(t);
-                    progress.step(&q.label(k));
+                    progress.step(&scene.queries[k].label(k));
                     Some(run)
                 } else {
                     None
                 };
-
-                let t = Instant::now();
-                let name = format!("trajectory_{k}.csv");
-                let w = staging.create(&name)?;
-                let path_csv = staging.path(&name);
-                let written = match &run {
-                    Some(r) => write_trajectory_csv(w, &table, Some(r), scene.plant.step_s),
-                    None => table.write_csv(w),
-                };
-                written.map_err(|error| Error::Write { path: path_csv, error })?;
-                timing.write += ms(t);
-
-                ws_queries.push(WsQuery {
-                    index: k,
-                    waypoints: path.waypoints.clone(),
-                    reference_tip: thin(&reference_path, 2000).iter().map(|q| scene.arm.tip(*q)).collect(),
-                    measured_tip: run
-                        .as_ref()
-                        .map(|r| thin(&r.samples, 2000).iter().map(|x| x.tip_m).collect()),
-                    goal_xy: s.goal_xy_m.map(|[x, y]| Point2::new(x, y)),
-                });
-                per_query_figs.push((k, torque, run));
+                Some(Followed { run, ..timed })
             }
-        }
-        marks.push(mark);
+        };
         summaries.push(s);
+        queries.push(QueryOutcome { answer, followed });
     }
     progress.finish("simulation");
 
-    if options.figures {
-        progress.start("figures", Some(2 + 2 * per_query_figs.len() as u64));
-        let t = Instant::now();
-        let title = scene.spec.name.clone().unwrap_or_else(|| scene.path.display().to_string());
-        figures::render(
-            &mut staging,
-            "cspace",
-            &CSpaceFigure {
-                cspace: &cspace,
-                nodes: roadmap.prm().nodes(),
-                edges: roadmap.prm().edges(),
-                queries: marks,
-                title: format!(
-                    "C-space ({}, {}°): {title}",
-                    scene.cspace.collision.as_str(),
-                    cs_res_deg(&cspace)
-                ),
-            },
-            options.svg,
-        )?;
-        progress.step("cspace.png");
-        figures::render(
-            &mut staging,
-            "workspace",
-            &WorkspaceFigure {
-                arm: &scene.arm,
-                obstacles: &scene.obstacles,
-                queries: ws_queries,
-                title: format!("Workspace: {title}"),
-            },
-            options.svg,
-        )?;
-        progress.step("workspace.png");
-        for (k, torque, run) in &per_query_figs {
-            if let Some(run) = run {
-                figures::render(
-                    &mut staging,
-                    &format!("tracking_{k}"),
-                    &tracking_figure(*k, plant_name(scene), run),
-                    options.svg,
-                )?;
-            }
-            progress.step(&format!("tracking_{k}.png"));
-            figures::render(
-                &mut staging,
-                &format!("torque_{k}"),
-                &torque_figure(*k, torque, run.as_ref()),
-                options.svg,
-            )?;
-            progress.step(&format!("torque_{k}.png"));
-        }
-        timing.figures = ms(t);
-        progress.finish("figures");
-    }
-
-    progress.start("write", None);
-    let t = Instant::now();
-    let mut files = staging.names();
-    files.push("summary.json".into());
-    files.sort();
-    let mut summary = Summary {
+    timing.total = scene.load_ms + ms(t_total);
+    let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scene_name: scene.spec.name.clone(),
         scene_path: scene.path.display().to_string(),
-        cspace: CSpaceSummary {
-            resolution_deg: scene.spec.cspace.resolution_deg,
-            shape: cspace.shape(),
-            free_fraction: cspace.free_fraction(),
-            collision: scene.cspace.collision.as_str().to_string(),
-            certified: scene.cspace.certified,
-            margin_m: scene.cspace.margin_m,
-            obstacles: scene.obstacles.len(),
-            fingerprint: format!("{:016x}", cspace.fingerprint()),
-        },
+        cspace: cspace_summary(scene, &cspace),
         roadmap: RoadmapSummary {
-            stats: roadmap.stats.clone(),
+            stats: roadmap_stats(&scene.spec.roadmap, &roadmap),
             loaded_from: options.roadmap.as_ref().map(|p| p.display().to_string()),
         },
         queries: summaries,
         timing_ms: timing,
-        files,
+        files: Vec::new(),
     };
-    summary.timing_ms.write += ms(t);
-    summary.timing_ms.total = scene.load_ms + ms(t_total);
-    let path = staging.path("summary.json");
-    let w = staging.create("summary.json")?;
-    serde_json::to_writer_pretty(w, &summary)
-        .map_err(|e| Error::Write { path: path.clone(), error: std::io::Error::other(e) })?;
+    Ok(Planned { summary, cspace, roadmap, queries })
+}
+
+/// Stage 1: the C-space grid of the scene's arm and obstacles.
+///
+/// # Errors
+/// [`Error::Scene`] (located at `[cspace]`) for a grid too large for the resolution.
+pub fn build_cspace(scene: &Scene) -> Result<CSpace> {
+    CSpace::build(&scene.arm, &scene.obstacles, &scene.cspace).map_err(|e| cspace_error_for(scene, &e))
+}
+
+/// Stage 2: the roadmap, built with the scene's `[roadmap]` table or loaded from `file` (a
+/// `roadmap.json` of an earlier run of the same scene).
+///
+/// # Errors
+/// [`Error::Roadmap`] for an unusable file, [`Error::Planner`] if prm rejects the parameters.
+pub fn build_roadmap(scene: &Scene, cspace: &CSpace, file: Option<&Path>) -> Result<Roadmap> {
+    let spec = &scene.spec.roadmap;
+    match file {
+        Some(file) => {
+            Roadmap::load(file, cspace).map_err(|error| Error::Roadmap { path: file.to_path_buf(), error })
+        }
+        None => spec
+            .params()
+            .and_then(|params| Roadmap::build(cspace, &params, &mut spec.rng()))
+            .map_err(|error| Error::Planner { error }),
+    }
+}
+
+/// The generator the queries draw from: the roadmap's seed on stream 1 (the build uses stream
+/// 0), so that a loaded roadmap answers exactly as the one built in the same run.
+fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
+    let mut rng = spec.rng();
+    rng.set_stream(1);
+    rng
+}
+
+/// The summary's roadmap statistics: prm's counts and the scene's parameters.
+fn roadmap_stats(spec: &RoadmapSpec, roadmap: &Roadmap) -> RoadmapStats {
+    RoadmapStats {
+        counts: *roadmap.stats(),
+        seed: spec.seed,
+        neighbors: spec.neighbors,
+        connection: spec.connection,
+    }
+}
+
+fn cspace_summary(scene: &Scene, cspace: &CSpace) -> CSpaceSummary {
+    CSpaceSummary {
+        resolution_deg: scene.spec.cspace.resolution_deg,
+        shape: cspace.shape(),
+        free_fraction: cspace.free_fraction(),
+        collision: scene.cspace.collision,
+        certified: scene.cspace.certified,
+        margin_m: scene.cspace.margin_m,
+        obstacles: scene.obstacles.len(),
+        fingerprint: format!("{:016x}", cspace.fingerprint()),
+    }
+}
+
+/// Stage 3, per query: resolves the goal (IK for an XY goal) and plans to it on the roadmap
+/// (or the grid, with `method = "grid"`), or checks a hand-given path.
+pub fn answer_query(
+    scene: &Scene,
+    cspace: &CSpace,
+    roadmap: &mut Roadmap,
+    rng: &mut ChaCha8Rng,
+    q: &Query,
+) -> Answer {
+    let search = &scene.search;
+    let mut plan_to = |goal: JointPos| {
+        let path = roadmap.query(cspace, q.start, goal, search, rng).map_err(Unsolved::NoPath);
+        Answer { goal: Some(goal), path }
+    };
+    match &q.goal {
+        Goal::Joint(g) => plan_to(*g),
+        Goal::Waypoints(w) => {
+            let mut all = Vec::with_capacity(w.len() + 1);
+            all.push(q.start);
+            all.extend_from_slice(w);
+            Answer { goal: w.last().copied(), path: PathPlan::check(cspace, all).map_err(Unsolved::NoPath) }
+        }
+        Goal::Xy { point, elbow } => match resolve_xy(scene, cspace, q.start, *point, *elbow) {
+            Ok(g) => plan_to(g),
+            Err(reason) => Answer { goal: None, path: Err(reason) },
+        },
+    }
+}
+
+/// The goal configuration of an XY goal: the asked elbow branch, or else the valid,
+/// collision-free IK solution closest to the start (joint-space distance with the roadmap's
+/// joint weights).
+fn resolve_xy(
+    scene: &Scene,
+    cspace: &CSpace,
+    start: JointPos,
+    point: Point2,
+    elbow: Option<Elbow>,
+) -> std::result::Result<JointPos, Unsolved> {
+    let arm = &scene.arm;
+    if let Some(e) = elbow {
+        return arm.ik_elbow(point, e).map_err(Unsolved::Unreachable);
+    }
+    let valid = arm.ik_valid(point).map_err(Unsolved::Unreachable)?;
+    // the roadmap's joint weights (validated with the scene), as the planner measures distance
+    let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
+    let best = valid
+        .iter()
+        .copied()
+        .filter(|g| cspace.is_free(*g))
+        .min_by(|a, b| metric.distance(start, *a).total_cmp(&metric.distance(start, *b)));
+    best.ok_or_else(|| Unsolved::GoalInCollision {
+        point,
+        solutions: valid.iter().map(|g| (*g, cspace.explain(*g).into_iter().next())).collect(),
+    })
+}
+
+/// Stage 4, per query: its `summary.json` entry from the answer (trajectory and run are added by
+/// the later stages).
+pub fn query_summary(k: usize, q: &Query, answer: &Answer, plan_ms: f64) -> QuerySummary {
+    let path = answer.path.as_ref().ok();
+    QuerySummary {
+        index: k,
+        name: q.name.clone(),
+        kind: q.kind(),
+        start_rad: q.start.to_array(),
+        goal_rad: answer.goal.map(JointPos::to_array),
+        goal_xy_m: match q.goal {
+            Goal::Xy { point, .. } => Some([point.x, point.y]),
+            _ => None,
+        },
+        found: path.is_some(),
+        source: path.map(|p| p.source),
+        waypoints_rad: path.map(|p| p.waypoints.iter().map(|w| w.to_array()).collect()).unwrap_or_default(),
+        joint_length_rad: path.map_or(0.0, |p| p.joint_length_rad),
+        tip_length_m: path.map_or(0.0, |p| p.tip_length_m),
+        reason: answer.path.as_ref().err().map(ToString::to_string),
+        plan_ms,
+        trajectory: None,
+        run: None,
+    }
+}
+
+/// Stage 5, per found path: the timed reference (ctrl's `[trajectory]`), its table and
+/// inverse-dynamics torque, and their summary (limits, peaks, clearance along the samples).
+///
+/// # Errors
+/// [`Error::Trajectory`] if ctrl cannot time the path.
+pub fn time_path(
+    scene: &Scene,
+    checker: &Checker,
+    k: usize,
+    path: &PathPlan,
+) -> Result<(Followed, TrajectorySummary)> {
+    // a query whose start and goal coincide is answered by one waypoint; ctrl times paths of two
+    // or more, so the reference holds that pose
+    let timed = match path.waypoints[..] {
+        [q] => vec![q, q],
+        _ => path.waypoints.clone(),
+    };
+    let trajectory = Trajectory::new(&timed, &scene.spec.trajectory)
+        .map_err(|error| Error::Trajectory { query: k, error })?;
+    let table = trajectory.table();
+    let torque = TorqueProfile::from_table(&scene.arm, &table);
+    let limit_violation =
+        table.check(scene.arm.limits(), trajectory.motion_limits()).err().map(|e| e.to_string());
+    let peaks = table.peaks();
+    let reference_path: Vec<JointPos> = table.rows().iter().map(|r| r.q).collect();
+    let clearance = min_clearance(checker, &reference_path, 1.0 / table.rate_hz());
+    let summary = TrajectorySummary {
+        duration_s: trajectory.duration_s(),
+        motion_end_s: trajectory.motion_end_s(),
+        segment_durations_s: trajectory.segment_durations_s(),
+        samples: table.len(),
+        peak_velocity_rad_s: peaks.velocity_rad_s,
+        peak_acceleration_rad_s2: peaks.acceleration_rad_s2,
+        peak_torque_nm: torque.peak_nm,
+        min_clearance_m: clearance.map(|c| c.0),
+        limit_violation,
+    };
+    Ok((Followed { trajectory, table, torque, run: None }, summary))
+}
+
+/// Stage 6, per timed path: the closed-loop run on the scene's plant with the scene's
+/// controller; with `log`, every step is written to it and the log is finished.
+///
+/// # Errors
+/// [`Error::Sim`] if the run or its log fails.
+pub fn simulate(scene: &Scene, k: usize, traj: &Trajectory, log: Option<McapLog>) -> Result<Run> {
+    let sim_err = |error| Error::Sim { query: k, error };
+    let opts = RunOptions {
+        // a `limits` reference that does not move lasts 0 s: run it for one step
+        duration_s: traj.duration_s().max(scene.plant.step_s),
+        feedforward: scene.spec.control.feedforward,
+        output_gain: scene.output_gain,
+        start: None,
+    };
+    let joints = [JointControl::Pid(scene.control[0]), JointControl::Pid(scene.control[1])];
+    let reference = Reference::Trajectory(traj.clone());
+    let mut log = log;
+    let run = twolink_sim::run(&scene.arm, &scene.plant, &reference, joints, &opts, log.as_mut())
+        .map_err(sim_err)?;
+    if let Some(log) = log {
+        log.finish().map_err(sim_err)?;
+    }
+    Ok(run)
+}
+
+/// The summary of a run: tracking errors, clearance of the measured motion (cspace's exact
+/// checker on the encoder readings), saturation.
+pub fn run_summary(scene: &Scene, checker: &Checker, run: &Run) -> RunSummary {
+    let clearance = min_clearance(checker, &run.measured_path(), scene.plant.step_s);
+    let errors = run.tracking_errors(&scene.arm);
+    let last = run.samples.last();
+    let n = run.samples.len().max(1) as f64;
+    let sat = |j: usize| run.samples.iter().filter(|x| x.feedback[j].saturated).count() as f64 / n;
+    RunSummary {
+        plant: scene.spec.plant.preset,
+        duration_s: last.map_or(0.0, |x| x.t_s),
+        max_abs_error_rad: errors.max_abs_rad,
+        rms_error_rad: errors.rms_rad,
+        max_tip_error_m: errors.max_tip_m,
+        final_error_rad: last.map_or([0.0; 2], |x| (x.reference.q - x.q).to_array()),
+        min_clearance_m: clearance.map(|c| c.0),
+        min_clearance_t_s: clearance.map(|c| c.1),
+        collided: clearance.is_some_and(|c| c.0 <= 0.0),
+        saturated_fraction: [sat(0), sat(1)],
+    }
+}
+
+/// Stage 7: writes `cspace.npy`, `roadmap.json`, the CSVs, the figures (with
+/// [`Options::figures`]) and `summary.json` into `staging` (beside the MCAP logs the runs wrote
+/// there) and commits them; returns the summary with `files` and the times filled in.
+///
+/// # Errors
+/// [`Error::Write`], [`Error::SaveRoadmap`] or [`Error::Figure`].
+pub fn write_outputs(
+    scene: &Scene,
+    planned: &Planned,
+    options: &Options,
+    mut staging: Staging,
+    progress: &mut dyn Progress,
+) -> Result<Summary> {
+    let t_outputs = Instant::now();
+    let mut summary = planned.summary.clone();
+    if options.figures {
+        let t = Instant::now();
+        draw_figures(scene, planned, options.svg, &mut staging, progress)?;
+        summary.timing_ms.figures = ms(t);
+    }
+
+    progress.start("write", None);
+    let t = Instant::now();
+    let [n1, n2] = planned.cspace.shape();
+    write_file(&mut staging, "cspace.npy", |w| write_npy_u8(w, n1, n2, &planned.cspace.to_u8()))?;
+    let roadmap_file = staging.path("roadmap.json");
+    planned
+        .roadmap
+        .save(&roadmap_file)
+        .map_err(|error| Error::SaveRoadmap { path: staging.final_path("roadmap.json"), error })?;
+    for (k, q) in planned.queries.iter().enumerate() {
+        if let Some(f) = &q.followed {
+            write_file(&mut staging, &format!("trajectory_{k}.csv"), |w| match &f.run {
+                Some(run) => write_trajectory_csv(w, &f.table, Some(run), scene.plant.step_s),
+                None => f.table.write_csv(w),
+            })?;
+        }
+    }
+    let mut files = staging.names();
+    files.push("summary.json".into());
+    files.sort();
+    summary.files = files;
+    summary.timing_ms.write = ms(t);
+    summary.timing_ms.total += ms(t_outputs);
+    write_file(&mut staging, "summary.json", |mut w| {
+        serde_json::to_writer_pretty(&mut w, &summary)?;
+        w.flush()
+    })?;
     staging.commit()?;
     progress.finish("write");
     Ok(summary)
+}
+
+/// Writes one staged file with `write`.
+fn write_file<F>(staging: &mut Staging, name: &str, write: F) -> Result<()>
+where
+    F: FnOnce(std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+{
+    let w = staging.create(name)?;
+    let path = staging.path(name);
+    write(w).map_err(|error| Error::Write { path, error })
+}
+
+/// The figures: `cspace`, `workspace`, and per found query `tracking_<k>` (when run) and
+/// `torque_<k>`.
+fn draw_figures(
+    scene: &Scene,
+    planned: &Planned,
+    svg: bool,
+    staging: &mut Staging,
+    progress: &mut dyn Progress,
+) -> Result<()> {
+    let followed: Vec<(usize, &Followed)> =
+        planned.queries.iter().enumerate().filter_map(|(k, q)| q.followed.as_ref().map(|f| (k, f))).collect();
+    progress.start("figures", Some(2 + 2 * followed.len() as u64));
+    let title = scene.spec.name.clone().unwrap_or_else(|| scene.path.display().to_string());
+    let marks = planned
+        .queries
+        .iter()
+        .zip(&scene.queries)
+        .enumerate()
+        .map(|(k, (o, q))| QueryMarks {
+            index: k,
+            start: q.start,
+            goal: o.answer.goal,
+            path: o.answer.path.as_ref().ok().map(|p| p.waypoints.clone()),
+        })
+        .collect();
+    let cspace_figure = CSpaceFigure {
+        cspace: &planned.cspace,
+        nodes: planned.roadmap.nodes(),
+        edges: planned.roadmap.edges(),
+        queries: marks,
+        title: format!(
+            "C-space ({}, {}°): {title}",
+            scene.cspace.collision.as_str(),
+            cs_res_deg(&planned.cspace)
+        ),
+    };
+    figures::render(staging, "cspace", &cspace_figure, svg)?;
+    progress.step("cspace.png");
+    let ws_queries = followed
+        .iter()
+        .map(|&(k, f)| {
+            let reference: Vec<JointPos> = f.table.rows().iter().map(|r| r.q).collect();
+            WsQuery {
+                index: k,
+                waypoints: planned.queries[k]
+                    .answer
+                    .path
+                    .as_ref()
+                    .map(|p| p.waypoints.clone())
+                    .unwrap_or_default(),
+                reference_tip: thin(&reference, 2000).iter().map(|q| scene.arm.tip(*q)).collect(),
+                measured_tip: f
+                    .run
+                    .as_ref()
+                    .map(|r| thin(&r.samples, 2000).iter().map(|x| x.tip_m).collect()),
+                goal_xy: planned.summary.queries[k].goal_xy_m.map(|[x, y]| Point2::new(x, y)),
+            }
+        })
+        .collect();
+    let workspace_figure = WorkspaceFigure {
+        arm: &scene.arm,
+        obstacles: &scene.obstacles,
+        queries: ws_queries,
+        title: format!("Workspace: {title}"),
+    };
+    figures::render(staging, "workspace", &workspace_figure, svg)?;
+    progress.step("workspace.png");
+    let plant = twolink_kin::name::serde_name(&scene.spec.plant.preset);
+    for (k, f) in followed {
+        if let Some(run) = &f.run {
+            figures::render(staging, &format!("tracking_{k}"), &figures::tracking(k, plant, run), svg)?;
+        }
+        progress.step(&format!("tracking_{k}.png"));
+        figures::render(
+            staging,
+            &format!("torque_{k}"),
+            &figures::torque(k, &f.torque, f.run.as_ref()),
+            svg,
+        )?;
+        progress.step(&format!("torque_{k}.png"));
+    }
+    progress.finish("figures");
+    Ok(())
 }
 
 /// Loads the scene file and runs it with the default [`Options`], without progress: what the
@@ -358,87 +674,9 @@ fn cs_res_deg(cs: &CSpace) -> String {
     format!("{}", (d * 1e6).round() / 1e6)
 }
 
-fn plant_name(scene: &Scene) -> &'static str {
-    match scene.spec.plant.preset {
-        twolink_sim::PlantPreset::Ideal => "ideal",
-        twolink_sim::PlantPreset::Lab => "lab",
-    }
-}
-
-/// What one query came to: the goal configuration it resolved to (if any) and the path or why
-/// there is none.
-struct Answer {
-    goal: Option<JointPos>,
-    path: std::result::Result<PlannedPath, String>,
-}
-
-fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: &mut Roadmap, q: &Query) -> Answer {
-    let search = &scene.search;
-    match &q.goal {
-        Goal::Joint(g) => {
-            Answer { goal: Some(*g), path: planner::plan(roadmap, cspace, q.start, *g, search) }
-        }
-        Goal::Waypoints(w) => {
-            let mut all = Vec::with_capacity(w.len() + 1);
-            all.push(q.start);
-            all.extend_from_slice(w);
-            Answer { goal: w.last().copied(), path: planner::check(cspace, &all) }
-        }
-        Goal::Xy { point, elbow } => match resolve_xy(scene, cspace, q.start, *point, *elbow) {
-            Ok(g) => Answer { goal: Some(g), path: planner::plan(roadmap, cspace, q.start, g, search) },
-            Err(reason) => Answer { goal: None, path: Err(reason) },
-        },
-    }
-}
-
-/// The goal configuration of an XY goal: the asked elbow branch, or else the valid,
-/// collision-free IK solution closest to the start (joint-space distance with the roadmap's
-/// joint weights).
-fn resolve_xy(
-    scene: &Scene,
-    cspace: &CSpace,
-    start: JointPos,
-    p: Point2,
-    elbow: Option<twolink_kin::Elbow>,
-) -> std::result::Result<JointPos, String> {
-    let arm = &scene.arm;
-    let unreachable = |e: twolink_kin::Error| format!("the goal is unreachable: {e}");
-    if let Some(e) = elbow {
-        return arm.ik_elbow(p, e).map_err(unreachable);
-    }
-    let valid = arm.ik_valid(p).map_err(unreachable)?;
-    // the roadmap's joint weights (validated with the scene), as the planner measures distance
-    let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
-    let best = valid
-        .iter()
-        .copied()
-        .filter(|g| cspace.is_free(*g))
-        .min_by(|a, b| metric.distance(start, *a).total_cmp(&metric.distance(start, *b)));
-    best.ok_or_else(|| {
-        let why: Vec<String> = valid
-            .iter()
-            .map(|g| {
-                let contacts = cspace.explain(*g);
-                match contacts.first() {
-                    Some(c) => format!("at {} {c}", describe_config(*g)),
-                    None => {
-                        format!("{} is too close to an obstacle for a certified cell", describe_config(*g))
-                    }
-                }
-            })
-            .collect();
-        format!(
-            "the goal ({:.4}, {:.4}) m is in collision for every valid IK solution: {}",
-            p.x,
-            p.y,
-            why.join("; ")
-        )
-    })
-}
-
 /// The smallest clearance along a sampled motion and when it happened (`None` without workspace
 /// obstacles or samples).
-fn min_clearance(checker: &Checker, path: &[JointPos], dt_s: f64) -> (Option<(f64, f64)>, usize) {
+fn min_clearance(checker: &Checker, path: &[JointPos], dt_s: f64) -> Option<(f64, f64)> {
     let mut best: Option<(f64, f64)> = None;
     for (k, q) in path.iter().enumerate() {
         let c = checker.clearance(*q);
@@ -446,105 +684,5 @@ fn min_clearance(checker: &Checker, path: &[JointPos], dt_s: f64) -> (Option<(f6
             best = Some((c, k as f64 * dt_s));
         }
     }
-    (best, path.len())
+    best
 }
-
-fn simulate(scene: &Scene, staging: &mut Staging, k: usize, traj: &Trajectory) -> Result<Run> {
-    let sim_err = |error| Error::Sim { query: k, error };
-    let path: PathBuf = staging.path(&format!("run_{k}.mcap"));
-    let mut log = McapLog::create(&path, &scene.arm, &LogOptions::default()).map_err(sim_err)?;
-    let opts = RunOptions {
-        // a `limits` reference that does not move lasts 0 s: run it for one step
-        duration_s: traj.duration_s().max(scene.plant.step_s),
-        feedforward: scene.spec.control.feedforward,
-        output_gain: scene.output_gain,
-        start: None,
-    };
-    let joints = [JointControl::Pid(scene.control[0]), JointControl::Pid(scene.control[1])];
-    let run = twolink_sim::run(
-        &scene.arm,
-        &scene.plant,
-        &Reference::Trajectory(traj.clone()),
-        joints,
-        &opts,
-        Some(&mut log),
-    )
-    .map_err(sim_err)?;
-    log.finish().map_err(sim_err)?;
-    Ok(run)
-}
-
-fn tracking_figure(k: usize, plant: &str, run: &Run) -> Panels {
-    let s = thin(&run.samples, 2500);
-    let c_ref = RGBColor(31, 119, 180);
-    let c_meas = RGBColor(214, 39, 40);
-    let joint = |j: usize| Panel {
-        title: format!("joint {}: reference and measured angle", j + 1),
-        y_desc: format!("q{} (rad)", j + 1),
-        lines: vec![
-            Line {
-                label: "reference".into(),
-                color: c_ref,
-                points: s.iter().map(|x| (x.t_s, x.reference.q[j])).collect(),
-                dashed: false,
-            },
-            Line {
-                label: "measured".into(),
-                color: c_meas,
-                points: s.iter().map(|x| (x.t_s, x.measured[j])).collect(),
-                dashed: true,
-            },
-        ],
-    };
-    let pair = |title: &str, y: &str, f: &dyn Fn(&twolink_sim::RunSample, usize) -> f64| Panel {
-        title: title.into(),
-        y_desc: y.into(),
-        lines: (0..2)
-            .map(|j| Line {
-                label: format!("joint {}", j + 1),
-                color: [c_ref, RGBColor(44, 160, 44)][j],
-                points: s.iter().map(|x| (x.t_s, f(x, j))).collect(),
-                dashed: false,
-            })
-            .collect(),
-    };
-    Panels {
-        title: format!("Query {k}: tracking on the {plant} plant"),
-        panels: vec![
-            joint(0),
-            joint(1),
-            pair("tracking error (reference − true angle)", "error (rad)", &|x, j| {
-                x.reference.q[j] - x.q[j]
-            }),
-            pair("controller output u", "u", &|x, j| x.feedback[j].u),
-        ],
-        width: 1000,
-        panel_height: 250,
-    }
-}
-
-fn torque_figure(k: usize, torque: &TorqueProfile, run: Option<&Run>) -> Panels {
-    let idx: Vec<usize> = thin(&(0..torque.t_s.len()).collect::<Vec<_>>(), 2500);
-    let panels = (0..2)
-        .map(|j| {
-            let mut lines = vec![Line {
-                label: "inverse dynamics along the reference".into(),
-                color: RGBColor(31, 119, 180),
-                points: idx.iter().map(|&i| (torque.t_s[i], torque.torque_nm[i][j])).collect(),
-                dashed: false,
-            }];
-            if let Some(run) = run {
-                lines.push(Line {
-                    label: "motor torque of the run".into(),
-                    color: RGBColor(214, 39, 40),
-                    points: thin(&run.samples, 2500).iter().map(|x| (x.t_s, x.torque_nm[j])).collect(),
-                    dashed: true,
-                });
-            }
-            Panel { title: format!("joint {} torque", j + 1), y_desc: format!("τ{} (N·m)", j + 1), lines }
-        })
-        .collect();
-    Panels { title: format!("Query {k}: joint torques"), panels, width: 1000, panel_height: 280 }
-}
-
-use plotters::style::RGBColor;

@@ -46,6 +46,18 @@ pub enum Goal {
     Waypoints(Vec<JointPos>),
 }
 
+/// How a query's goal was given, named by its scene-file field (`summary.json` `kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QueryKind {
+    /// `goal_rad`: planned to a configuration.
+    GoalRad,
+    /// `goal_xy_m`: planned to a tip point through IK.
+    GoalXyM,
+    /// `waypoints_rad`: a hand-given path, checked, not planned.
+    WaypointsRad,
+}
+
 /// A validated query: finite, start and joint goals inside the joint limits.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Query {
@@ -146,12 +158,12 @@ impl Query {
         }
     }
 
-    /// How the goal was given: `"goal_rad"`, `"goal_xy_m"` or `"waypoints_rad"`.
-    pub fn kind(&self) -> &'static str {
+    /// How the goal was given.
+    pub fn kind(&self) -> QueryKind {
         match self.goal {
-            Goal::Joint(_) => "goal_rad",
-            Goal::Xy { .. } => "goal_xy_m",
-            Goal::Waypoints(_) => "waypoints_rad",
+            Goal::Joint(_) => QueryKind::GoalRad,
+            Goal::Xy { .. } => QueryKind::GoalXyM,
+            Goal::Waypoints(_) => QueryKind::WaypointsRad,
         }
     }
 }

@@ -23,11 +23,10 @@ use twolink_ctrl::{ControlSpec, PidParams, TrajectorySpec};
 use twolink_kin::{Arm, ArmSpec};
 use twolink_sim::{PlantParams, PlantPreset, PlantSpec};
 
-use crate::planner::{Method, RoadmapSpec, SearchSpec};
 use crate::query::{Query, QuerySpec};
 use crate::source::SourceMap;
 use crate::{Error, Result};
-use twolink_prm::SearchParams;
+use twolink_prm::{Method, RoadmapSpec, SearchParams, SearchSpec};
 
 /// The built-in default scene (`plan` with no scene file; `plan --example` prints it).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../scenes/lab_bottle.toml");

@@ -2,8 +2,11 @@
 //! serialises and deserialises, so scripts, tests and the Python binding read it back typed.
 
 use serde::{Deserialize, Serialize};
+use twolink_cspace::CollisionMode;
+use twolink_prm::{Connection, Source};
+use twolink_sim::PlantPreset;
 
-use crate::planner::RoadmapStats;
+use crate::query::QueryKind;
 
 /// The whole of `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -36,7 +39,7 @@ pub struct CSpaceSummary {
     /// Free cells over all cells.
     pub free_fraction: f64,
     /// `"full-link"`, `"tip"` or `"tip-ik"`.
-    pub collision: String,
+    pub collision: CollisionMode,
     /// Whether free cells are certified.
     pub certified: bool,
     /// The obstacle margin, metres.
@@ -57,6 +60,20 @@ pub struct RoadmapSummary {
     pub loaded_from: Option<String>,
 }
 
+/// Roadmap statistics (`summary.json` `roadmap`): prm's counts and the parameters they came from.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RoadmapStats {
+    /// Nodes, edges, components, draws.
+    #[serde(flatten)]
+    pub counts: twolink_prm::RoadmapStats,
+    /// The seed of the roadmap's generator (`roadmap.seed`).
+    pub seed: u64,
+    /// Neighbours per new node (`roadmap.neighbors`).
+    pub neighbors: usize,
+    /// How new nodes were connected.
+    pub connection: Connection,
+}
+
 /// One query's answer.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct QuerySummary {
@@ -65,7 +82,7 @@ pub struct QuerySummary {
     /// The query's name, if any.
     pub name: Option<String>,
     /// How it was given: `"goal_rad"`, `"goal_xy_m"` or `"waypoints_rad"` (checked, not planned).
-    pub kind: String,
+    pub kind: QueryKind,
     /// The start, `[q1, q2]` radians.
     pub start_rad: [f64; 2],
     /// The goal configuration (for `goal_xy_m`: the IK solution used), if there is one.
@@ -75,7 +92,7 @@ pub struct QuerySummary {
     /// Whether a collision-free path was found (or, for a given path, whether it is free).
     pub found: bool,
     /// What produced the path: `"astar"`, `"random-walk"`, `"grid"` or `"given"`; `null` if none.
-    pub source: Option<String>,
+    pub source: Option<Source>,
     /// The path, start first, goal last; empty if not found.
     pub waypoints_rad: Vec<[f64; 2]>,
     /// Joint-space length of the path, radians (0 if not found).
@@ -120,7 +137,7 @@ pub struct TrajectorySummary {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
     /// The plant: `"ideal"` or `"lab"`.
-    pub plant: String,
+    pub plant: PlantPreset,
     /// Simulated time, seconds.
     pub duration_s: f64,
     /// `max |reference − true angle|` per joint, radians.

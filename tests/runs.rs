@@ -5,7 +5,8 @@ use std::path::Path;
 
 use twolink::cspace::CSpace;
 use twolink::kin::{JointPos, interpolate};
-use twolink::{Scene, Summary};
+use twolink::prm::Source;
+use twolink::{QueryKind, Scene, Summary};
 
 use crate::common::{plan_in, png_size, read_npy_u8, repo, summary};
 
@@ -135,7 +136,12 @@ fn the_default_scene_runs_with_the_plant_and_logs() {
     check_outputs(&repo().join("scenes/lab_bottle.toml"), &out, &s, &raw);
     assert_eq!(s.scene_path, twolink::DEFAULT_SCENE_NAME);
     assert!(s.queries[0].found, "{:?}", s.queries[0].reason);
-    assert_eq!(s.queries[0].source.as_deref(), Some("astar"));
+    assert_eq!(s.queries[0].source, Some(Source::Astar));
+    // the enums of the summary are written as the scene file spells them
+    assert_eq!(raw["queries"][0]["source"], "astar");
+    assert_eq!(raw["queries"][0]["kind"], "goal_rad");
+    assert_eq!(raw["queries"][0]["run"]["plant"], "lab");
+    assert_eq!(raw["cspace"]["collision"], "full-link");
     assert!(s.queries[0].waypoints_rad.len() >= 3, "the path must bend around the bottle");
     assert!(s.roadmap.stats.counts.nodes == 1000 && s.roadmap.stats.counts.edges > 0);
     for q in s.queries.iter().filter(|q| q.found) {
@@ -187,10 +193,10 @@ fn a_given_path_is_checked_timed_run_and_logged_like_a_planned_one() {
     let out = dir.path().join("out");
     // the planned query: the thesis' random walk finds a way around the boxes
     assert!(s.queries[0].found, "{:?}", s.queries[0].reason);
-    assert_eq!(s.queries[0].source.as_deref(), Some("random-walk"));
+    assert_eq!(s.queries[0].source, Some(Source::RandomWalk));
     let q = &s.queries[1];
-    assert_eq!(q.kind, "waypoints_rad");
-    assert_eq!(q.source.as_deref(), Some("given"));
+    assert_eq!(q.kind, QueryKind::WaypointsRad);
+    assert_eq!(q.source, Some(Source::Given));
     assert!(q.found, "{:?}", q.reason);
     assert_eq!(q.waypoints_rad.len(), 4);
     let traj = q.trajectory.as_ref().unwrap();
@@ -291,11 +297,14 @@ fn a_saved_roadmap_is_reused_and_gives_the_same_answers() {
 
 #[test]
 fn every_search_method_answers_the_default_query() {
-    for method in ["astar", "random-walk", "grid"] {
-        let (_d, s, _, _) = run(None, &["--no-sim", "--no-figures", "--method", method]);
+    for (method, source) in
+        [("astar", Source::Astar), ("random-walk", Source::RandomWalk), ("grid", Source::Grid)]
+    {
+        let (_d, s, raw, _) = run(None, &["--no-sim", "--no-figures", "--method", method]);
         let q = &s.queries[0];
         assert!(q.found, "{method}: {:?}", q.reason);
-        assert_eq!(q.source.as_deref(), Some(method));
+        assert_eq!(q.source, Some(source));
+        assert_eq!(raw["queries"][0]["source"], method);
     }
 }
 

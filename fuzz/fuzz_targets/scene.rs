@@ -8,7 +8,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use twolink::planner::Method;
+use twolink::prm::Method;
 use twolink::sim::PlantPreset;
 use twolink::{Overrides, Scene};
 

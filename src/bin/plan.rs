@@ -10,9 +10,10 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use twolink::planner::Method;
+use twolink::kin::name::serde_name;
+use twolink::prm::Method;
 use twolink::sim::PlantPreset;
-use twolink::{Options, Overrides, Progress, Scene, Summary};
+use twolink::{Options, Overrides, Progress, QueryKind, Scene, Summary};
 
 const AFTER_HELP: &str = "\
 Examples:
@@ -223,7 +224,7 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         c.shape[0],
         c.shape[1],
         c.resolution_deg,
-        c.collision,
+        serde_name(&c.collision),
         100.0 * c.free_fraction,
         s.timing_ms.cspace
     );
@@ -242,10 +243,10 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         let mut line = format!(
             "query {}{name}: {} with {} waypoints, {:.3} rad, tip {:.3} m",
             q.index,
-            if q.kind == "waypoints_rad" {
+            if q.kind == QueryKind::WaypointsRad {
                 "given path is free".to_string()
             } else {
-                format!("found by {}", q.source.as_deref().unwrap_or("?"))
+                format!("found by {}", q.source.map_or("?", |s| serde_name(&s)))
             },
             q.waypoints_rad.len(),
             q.joint_length_rad,
@@ -254,7 +255,9 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         if let Some(run) = &q.run {
             line.push_str(&format!(
                 "; {} plant tracked within {:.4}/{:.4} rad",
-                run.plant, run.max_abs_error_rad[0], run.max_abs_error_rad[1]
+                serde_name(&run.plant),
+                run.max_abs_error_rad[0],
+                run.max_abs_error_rad[1]
             ));
             if let Some(c) = run.min_clearance_m {
                 line.push_str(&format!(", min clearance {c:.4} m"));

@@ -18,7 +18,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub(crate) use cspace::{CSpaceFigure, QueryMarks};
-pub(crate) use series::{Line, Panel, Panels, thin};
+pub(crate) use series::{thin, torque, tracking};
 pub(crate) use workspace::{WorkspaceFigure, WsQuery};
 
 use crate::output::Staging;

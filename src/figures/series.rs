@@ -6,6 +6,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use twolink_ctrl::TorqueProfile;
+use twolink_sim::Run;
+
 use super::{DrawResult, FONT, Figure};
 
 /// One line of a panel.
@@ -119,4 +122,81 @@ pub(crate) fn thin<T: Copy>(v: &[T], max: usize) -> Vec<T> {
         out.push(*last);
     }
     out
+}
+
+/// `tracking_<k>`: per joint the reference against the measured angle, the tracking error and
+/// the controller output of the run on the `plant` plant.
+pub(crate) fn tracking(k: usize, plant: &str, run: &Run) -> Panels {
+    let s = thin(&run.samples, 2500);
+    let c_ref = RGBColor(31, 119, 180);
+    let c_meas = RGBColor(214, 39, 40);
+    let joint = |j: usize| Panel {
+        title: format!("joint {}: reference and measured angle", j + 1),
+        y_desc: format!("q{} (rad)", j + 1),
+        lines: vec![
+            Line {
+                label: "reference".into(),
+                color: c_ref,
+                points: s.iter().map(|x| (x.t_s, x.reference.q[j])).collect(),
+                dashed: false,
+            },
+            Line {
+                label: "measured".into(),
+                color: c_meas,
+                points: s.iter().map(|x| (x.t_s, x.measured[j])).collect(),
+                dashed: true,
+            },
+        ],
+    };
+    let pair = |title: &str, y: &str, f: &dyn Fn(&twolink_sim::RunSample, usize) -> f64| Panel {
+        title: title.into(),
+        y_desc: y.into(),
+        lines: (0..2)
+            .map(|j| Line {
+                label: format!("joint {}", j + 1),
+                color: [c_ref, RGBColor(44, 160, 44)][j],
+                points: s.iter().map(|x| (x.t_s, f(x, j))).collect(),
+                dashed: false,
+            })
+            .collect(),
+    };
+    Panels {
+        title: format!("Query {k}: tracking on the {plant} plant"),
+        panels: vec![
+            joint(0),
+            joint(1),
+            pair("tracking error (reference − true angle)", "error (rad)", &|x, j| {
+                x.reference.q[j] - x.q[j]
+            }),
+            pair("controller output u", "u", &|x, j| x.feedback[j].u),
+        ],
+        width: 1000,
+        panel_height: 250,
+    }
+}
+
+/// `torque_<k>`: per joint the inverse-dynamics torque along the reference and, with a run, the
+/// motor torque.
+pub(crate) fn torque(k: usize, torque: &TorqueProfile, run: Option<&Run>) -> Panels {
+    let idx: Vec<usize> = thin(&(0..torque.t_s.len()).collect::<Vec<_>>(), 2500);
+    let panels = (0..2)
+        .map(|j| {
+            let mut lines = vec![Line {
+                label: "inverse dynamics along the reference".into(),
+                color: RGBColor(31, 119, 180),
+                points: idx.iter().map(|&i| (torque.t_s[i], torque.torque_nm[i][j])).collect(),
+                dashed: false,
+            }];
+            if let Some(run) = run {
+                lines.push(Line {
+                    label: "motor torque of the run".into(),
+                    color: RGBColor(214, 39, 40),
+                    points: thin(&run.samples, 2500).iter().map(|x| (x.t_s, x.torque_nm[j])).collect(),
+                    dashed: true,
+                });
+            }
+            Panel { title: format!("joint {} torque", j + 1), y_desc: format!("τ{} (N·m)", j + 1), lines }
+        })
+        .collect();
+    Panels { title: format!("Query {k}: joint torques"), panels, width: 1000, panel_height: 280 }
 }

@@ -28,6 +28,7 @@ mod fk;
 mod ik;
 mod joint;
 mod metric;
+pub mod name;
 pub mod param;
 
 pub use arm::{Arm, ArmParams, ArmSpec, JointLimits, Link, LinkBody, LinkMass, Preset};

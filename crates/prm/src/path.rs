@@ -3,7 +3,7 @@
 //! segment accepted by `cspace`'s supercover check ([`CSpace::segment_free`]). With a certified
 //! C-space that makes every point of every segment collision-free.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use twolink_cspace::{CSpace, CollisionMode, Contact};
 use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
 
@@ -16,7 +16,7 @@ use crate::spec::Cost;
 pub(crate) const COINCIDE_RAD: f64 = 1e-9;
 
 /// What produced a path.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Source {
     /// A* on the roadmap.
