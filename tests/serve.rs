@@ -9,7 +9,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use serde_json::{Value, json};
-use twolink::{Options, Prepared, Scene, Summary, plan, plan_in_memory};
+use twolink::{Options, Prepared, Scene, Summary, plan, replan};
 
 use crate::common::repo;
 
@@ -107,7 +107,7 @@ fn plan_serve_keeps_its_http_contract() {
     assert_eq!(status, 200, "{body}");
     let served: Summary = serde_json::from_str(&body).expect("the summary document");
     let scene = Scene::default_scene();
-    let local = plan_in_memory(&scene, &Prepared::new(&scene).unwrap(), false).unwrap().summary;
+    let local = replan(&scene, &Prepared::new(&scene).unwrap(), false).unwrap().summary;
     assert!(served.queries[0].found && served.queries[0].run.is_none());
     assert_eq!(served.queries[0].waypoints_rad, local.queries[0].waypoints_rad);
     assert_eq!(served.cspace, local.cspace);
@@ -115,7 +115,7 @@ fn plan_serve_keeps_its_http_contract() {
     assert_eq!(status, 200, "{body}");
     let simulated: Summary = serde_json::from_str(&body).unwrap();
     let run = simulated.queries[0].run.as_ref().expect("simulated");
-    assert_eq!(run.plant, "lab");
+    assert_eq!(run.plant, twolink::sim::PlantPreset::Lab);
     assert!(!run.collided);
 
     // invalid input: 400 with the CLI's line (the file named as the request body)
@@ -204,11 +204,11 @@ fn the_in_memory_summary_is_plans_summary_json() {
         let (from_file, _) = crate::common::summary(dir.path());
         assert_eq!(from_file, written);
         let prepared = Prepared::new(&scene).unwrap();
-        let memory = plan_in_memory(&scene, &prepared, simulate).unwrap();
+        let memory = replan(&scene, &prepared, simulate).unwrap();
         assert!(memory.summary.files.is_empty());
         assert_eq!(zero_timing(memory.summary.clone()), zero_timing(from_file), "{file}");
         // a second run on the same preparation answers the same (the roadmap is not consumed)
-        let again = plan_in_memory(&scene, &prepared, false).unwrap();
+        let again = replan(&scene, &prepared, false).unwrap();
         for (a, b) in again.summary.queries.iter().zip(&memory.summary.queries) {
             assert_eq!(a.waypoints_rad, b.waypoints_rad);
         }

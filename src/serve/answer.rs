@@ -13,7 +13,7 @@ use serde_json::Value as Json;
 use twolink_cspace::{CSpace, Outline};
 use twolink_kin::JointPos;
 
-use crate::pipeline::{Planned, Prepared, plan_in_memory};
+use crate::pipeline::{Prepared, Replanned, replan};
 use crate::{Goal, Scene, Summary};
 
 /// Cached preparations (C-space and roadmap), most recent first.
@@ -191,12 +191,11 @@ pub fn plan_answer(
     have_cspace: Option<&str>,
 ) -> Result<PlanAnswer, String> {
     let prepared = cache.prepared(scene)?;
-    let Planned { summary, motions } =
-        plan_in_memory(scene, &prepared, simulate).map_err(|e| e.to_string())?;
+    let Replanned { summary, queries } = replan(scene, &prepared, simulate).map_err(|e| e.to_string())?;
     let cs = &prepared.cspace;
     let cspace = (have_cspace != Some(summary.cspace.fingerprint.as_str())).then(|| cspace_view(cs));
     let roadmap = roadmap.then(|| {
-        let prm = prepared.roadmap.prm();
+        let prm = &prepared.roadmap;
         RoadmapView {
             nodes_rad: prm.nodes().iter().map(|q| q.to_array()).collect(),
             edges: prm.edges().to_vec(),
@@ -218,10 +217,10 @@ pub fn plan_answer(
                 .map(|g| pose_check(cs, g)),
         })
         .collect();
-    let motions = motions
+    let motions = queries
         .iter()
-        .map(|m| {
-            m.as_ref().map(|m| match &m.run {
+        .map(|o| {
+            o.followed.as_ref().map(|m| match &m.run {
                 Some(run) => {
                     let s = thin(&run.samples);
                     MotionView {

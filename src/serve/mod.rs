@@ -226,8 +226,8 @@ async fn post_plan(State(state): State<Arc<AppState>>, RawQuery(query): RawQuery
     let answer = blocking(move || -> Result<String, String> {
         let rs = scene_from(&text, None, "<request body>", &state.options.base_dir)?;
         let prepared = state.cache.prepared(&rs.scene)?;
-        let planned = crate::plan_in_memory(&rs.scene, &prepared, simulate).map_err(|e| e.to_string())?;
-        serde_json::to_string_pretty(&planned.summary).map_err(|e| e.to_string())
+        let replanned = crate::replan(&rs.scene, &prepared, simulate).map_err(|e| e.to_string())?;
+        serde_json::to_string_pretty(&replanned.summary).map_err(|e| e.to_string())
     })
     .await;
     match answer {
