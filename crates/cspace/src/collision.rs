@@ -25,6 +25,8 @@ pub enum Part {
     Link2,
     /// The configuration itself lies in a joint-space box.
     Joints,
+    /// The tip point (the only collision body of the `tip` and `tip-ik` modes).
+    Tip,
 }
 
 impl Part {
@@ -33,7 +35,7 @@ impl Part {
         match self {
             Part::Link1 => Some(1),
             Part::Link2 => Some(2),
-            Part::Joints => None,
+            Part::Joints | Part::Tip => None,
         }
     }
 }
@@ -44,6 +46,7 @@ impl fmt::Display for Part {
             Part::Link1 => "link 1",
             Part::Link2 => "link 2",
             Part::Joints => "the configuration",
+            Part::Tip => "the tip",
         })
     }
 }
@@ -357,6 +360,111 @@ impl Checker {
             }
         }
         best
+    }
+
+    /// The largest distance of a body point of each link from its joint axis, metres: a rotation
+    /// of link `k` by `dθ` moves no point of it further than `reach()[k]·|dθ|`.
+    pub(crate) fn reach(&self) -> [f64; 2] {
+        self.reach
+    }
+
+    /// The joint boxes as `(min, max)` pairs, in scene order.
+    pub(crate) fn joint_boxes(&self) -> impl Iterator<Item = (JointPos, JointPos)> + '_ {
+        self.boxes.iter().map(|b| (b.min, b.max))
+    }
+
+    /// The contacts of the joint boxes containing `q`.
+    pub(crate) fn box_contacts(&self, q: JointPos) -> Vec<Contact> {
+        self.boxes
+            .iter()
+            .filter(|b| (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2))
+            .map(|b| Contact {
+                part: Part::Joints,
+                obstacle: b.index,
+                kind: b.kind,
+                name: b.name.clone(),
+                distance_m: 0.0,
+            })
+            .collect()
+    }
+
+    /// The distance of each link body at `q` to the nearest workspace obstacle, metres, each
+    /// capped at `cap[k]`: `min(true distance, cap)`, a lower bound that is exact below the cap.
+    /// Obstacles whose bounding circle is farther than the best distance so far are skipped.
+    pub(crate) fn link_distances(&self, q: JointPos, cap: [f64; 2]) -> [f64; 2] {
+        let poses = self.arm.link_poses(q);
+        let joints = [Point2::origin(), self.arm.elbow(q)];
+        let mut best = cap;
+        for link in 0..2 {
+            let mut pose = None;
+            for e in &self.entries {
+                let lower = (e.bounds.0 - joints[link]).norm() - e.bounds.1 - self.reach[link];
+                if lower >= best[link] {
+                    continue;
+                }
+                let p = *pose.get_or_insert_with(|| self.link_pose(poses.get(link), link));
+                best[link] = best[link].min(self.distance(link, &p, e));
+            }
+        }
+        best
+    }
+
+    /// The distance of the tip at `q` to the nearest workspace obstacle, metres (0 inside),
+    /// capped at `cap` as [`Checker::link_distances`].
+    pub(crate) fn tip_distance(&self, q: JointPos, cap: f64) -> f64 {
+        let tip = self.arm.tip(q);
+        let ball = Ball::new(0.0);
+        let pos = Pose::from_translation(vec2(tip));
+        let mut best = cap;
+        for e in &self.entries {
+            if (e.bounds.0 - tip).norm() - e.bounds.1 >= best {
+                continue;
+            }
+            for s in &e.shapes {
+                let (pos2, shape): (Pose, &dyn Shape) = match s {
+                    ParryShape::Ball(p, b) => (*p, b),
+                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                };
+                let d = query::distance(&pos, &ball, &pos2, shape).map(|d| d.distance).unwrap_or(0.0);
+                best = best.min(d);
+            }
+        }
+        best
+    }
+
+    /// Every workspace obstacle within `margin_m` of the tip at `q` (touching counts), as
+    /// [`Part::Tip`] contacts, by obstacle index.
+    pub(crate) fn tip_contacts(&self, q: JointPos, margin_m: f64) -> Vec<Contact> {
+        let tip = self.arm.tip(q);
+        let ball = Ball::new(0.0);
+        let pos = Pose::from_translation(vec2(tip));
+        let mut out = Vec::new();
+        for e in &self.entries {
+            if (e.bounds.0 - tip).norm() - e.bounds.1 > margin_m {
+                continue;
+            }
+            let d = e
+                .shapes
+                .iter()
+                .map(|s| {
+                    let (pos2, shape): (Pose, &dyn Shape) = match s {
+                        ParryShape::Ball(p, b) => (*p, b),
+                        ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                    };
+                    query::distance(&pos, &ball, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
+                })
+                .fold(f64::INFINITY, f64::min);
+            if d <= margin_m {
+                out.push(Contact {
+                    part: Part::Tip,
+                    obstacle: e.index,
+                    kind: e.kind,
+                    name: e.name.clone(),
+                    distance_m: d,
+                });
+            }
+        }
+        out
     }
 
     /// Distance from the tip at `q` to the nearest workspace obstacle, metres (0 inside), for the

@@ -26,6 +26,7 @@ use std::f64::consts::TAU;
 use twolink_kin::{Arm, JointLimits, JointPos, Point2};
 
 use crate::collision::{Checker, Contact};
+use crate::exact::{self, Bodies, Stop};
 use crate::fingerprint::Fnv64;
 use crate::grid::Grid;
 use crate::obstacle::{Geometry, Obstacles};
@@ -75,6 +76,22 @@ impl Growth {
             tip_m: arm.a1() * half + arm.a2() * step_rad + ROUNDING_SLACK_M,
         }
     }
+}
+
+/// Where an exact segment check stopped ([`CSpace::segment_contact_exact`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentContact {
+    /// The segment parameter, `at = a + t·(b − a)`, `t ∈ [0, 1]`: the first configuration the
+    /// check found within `margin + ε` of an obstacle (or in a joint box).
+    pub t: f64,
+    /// That configuration.
+    pub at: JointPos,
+    /// What is there (within `margin + ε`); empty when an end is beyond the limits or the
+    /// evaluation budget ran out.
+    pub contacts: Vec<Contact>,
+    /// True when the check gave up after [`MAX_EVALS`](crate::MAX_EVALS) evaluations
+    /// (the segment slides along an obstacle within a few ε): counted as not free.
+    pub budget: bool,
 }
 
 /// The C-space grid of an arm among its obstacles, with the exact checker for explanations.
@@ -239,6 +256,95 @@ impl CSpace {
     /// grid); empty when `q` is collision-free.
     pub fn explain(&self, q: JointPos) -> Vec<Contact> {
         self.checker.contacts(q, self.params.margin_m)
+    }
+
+    fn bodies(&self) -> Bodies {
+        match self.params.collision {
+            CollisionMode::FullLink => Bodies::Links,
+            CollisionMode::Tip | CollisionMode::TipIk => Bodies::Tip,
+        }
+    }
+
+    /// The exact point check: `q` is inside the joint limits, lies in no joint box, and the
+    /// collision bodies of the build's mode (both links for `full-link`, the tip for `tip` and
+    /// `tip-ik`) are farther than the margin from every workspace obstacle. Independent of the
+    /// grid and of its cell: a configuration 0.5 mm from an obstacle in a blocked cell is free.
+    ///
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// // link 1 pointing up (q1 = π/2) has its right edge at x = 0.05: a disk 1 mm to the right
+    /// let specs = [ObstacleSpec::Circle { name: None, center_m: [0.081, 0.3], radius_m: 0.03 }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// let q = JointPos::new(std::f64::consts::FRAC_PI_2, 0.0);
+    /// assert!(cs.is_free_exact(q) && !cs.is_free(q)); // free, but inside the grid's safety bound
+    /// ```
+    pub fn is_free_exact(&self, q: JointPos) -> bool {
+        self.grid.limits.contains(q)
+            && exact::point_free(&self.checker, self.bodies(), self.params.margin_m, q)
+    }
+
+    /// The exact continuous segment check (see `exact.rs`): true only if every configuration of
+    /// the closed segment `a`–`b` is inside the limits and collision-free with the margin, by the
+    /// exact geometry of the build's collision bodies, with the tolerance
+    /// [`EXACT_EPS_M`](crate::EXACT_EPS_M) = 1 µm: *free* means every configuration keeps at
+    /// least `margin + ε/2` from every obstacle and lies in no joint box; a configuration within
+    /// `margin + ε` counts as a collision. It does not sample: conservative advancement with the
+    /// exact distances and the per-radian motion bound of the certified growth. Independent of
+    /// the grid (and of `certified`).
+    ///
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// let specs = [ObstacleSpec::Circle { name: None, center_m: [0.6, 0.0], radius_m: 0.05 }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// assert!(!cs.segment_free_exact(JointPos::new(1.5, 0.0), JointPos::new(-1.5, 0.0)));
+    /// assert!(cs.segment_free_exact(JointPos::new(1.5, 0.0), JointPos::new(2.5, -1.0)));
+    /// ```
+    pub fn segment_free_exact(&self, a: JointPos, b: JointPos) -> bool {
+        self.segment_clear_exact(a, b, 0.0)
+    }
+
+    /// As [`CSpace::segment_free_exact`] with `clearance_m` (≥ 0) added to the margin: every
+    /// configuration keeps at least `margin + clearance + ε/2` from every obstacle.
+    pub fn segment_clear_exact(&self, a: JointPos, b: JointPos, clearance_m: f64) -> bool {
+        let lim = &self.grid.limits;
+        lim.contains(a)
+            && lim.contains(b)
+            && exact::advance(&self.checker, self.bodies(), self.params.margin_m + clearance_m, a, b).is_ok()
+    }
+
+    /// Where the exact segment check of [`CSpace::segment_free_exact`] first stops along
+    /// `a → b`, with what is there; `None` when the segment is free. A segment with an end beyond
+    /// the joint limits stops at that end (`t = 0` or `1`) with no contacts.
+    ///
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles, Part};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// let specs = [ObstacleSpec::Circle { name: None, center_m: [0.6, 0.0], radius_m: 0.05 }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// let c = cs.segment_contact_exact(JointPos::new(1.5, 0.0), JointPos::new(-1.5, 0.0)).unwrap();
+    /// assert!(c.t > 0.0 && c.t < 0.5);           // on the way down, before q1 = 0
+    /// assert_eq!(c.contacts[0].part, Part::Link2);
+    /// ```
+    pub fn segment_contact_exact(&self, a: JointPos, b: JointPos) -> Option<SegmentContact> {
+        let lim = &self.grid.limits;
+        for (t, q) in [(0.0, a), (1.0, b)] {
+            if !lim.contains(q) {
+                return Some(SegmentContact { t, at: q, contacts: Vec::new(), budget: false });
+            }
+        }
+        let need = self.params.margin_m;
+        let stop = exact::advance(&self.checker, self.bodies(), need, a, b).err()?;
+        let at = twolink_kin::interpolate(a, b, stop.t());
+        let contacts = exact::contacts_at(&self.checker, self.bodies(), need, at);
+        Some(SegmentContact { t: stop.t(), at, contacts, budget: matches!(stop, Stop::Budget(_)) })
     }
 }
 

@@ -35,6 +35,7 @@
 mod collision;
 mod cspace;
 mod error;
+mod exact;
 mod fingerprint;
 mod geom;
 mod grid;
@@ -47,8 +48,9 @@ mod taught;
 mod workspace;
 
 pub use collision::{Checker, Contact, Part};
-pub use cspace::{CSpace, Growth};
+pub use cspace::{CSpace, Growth, SegmentContact};
 pub use error::{Error, ObstacleRef, Result};
+pub use exact::{EXACT_EPS_M, MAX_EVALS};
 pub use geom::ConvexPolygon;
 pub use obstacle::{Geometry, Obstacle, Obstacles, Outline};
 pub use spec::{

@@ -1,0 +1,182 @@
+//! The exact, continuous check of a straight joint-space segment: true only if the arm, with the
+//! margin, is collision-free at *every* configuration of the segment, decided from the exact
+//! geometry (the checker of `collision.rs`), not from the grid and not by sampling.
+//!
+//! **Conservative advancement.** Along `q(t) = a + t·(b − a)`, `t ∈ [0, 1]`, with `d = b − a`,
+//! no point of a body moves farther than its path length, and (the bound the certified growth
+//! of `cspace.rs` uses, per unit of `t`):
+//! - a point of link 1 at most `v1 = r1·|d1|`,
+//! - a point of link 2 at most `v2 = a1·|d1| + r2·|d1 + d2|`,
+//! - the tip at most `a1·|d1| + a2·|d1 + d2|`,
+//!
+//! where `r_k` is the link body's reach (its farthest point from the joint axis). So if at `q(t)`
+//! link `k` is at distance `c_k` from every obstacle, it stays farther than the margin `m` for
+//! all of `[t, t + (c_k − m − ε/2)/v_k]`. The check starts at `t = 0`, measures both links'
+//! distances exactly, jumps by the smaller of the two steps, and repeats until `t` passes 1; it
+//! stops with a contact as soon as a measured distance is within `m + ε` of an obstacle.
+//! Joint boxes are joint-space sets: the segment is tested against each closed box directly
+//! (slab clipping), no tolerance.
+//!
+//! **Tolerance** ε = [`EXACT_EPS_M`] = 1e-6 m (1 µm):
+//! - *free* means every configuration of the closed segment keeps every link (or the tip) at
+//!   least `m + ε/2` from every obstacle, and no configuration is in a joint box;
+//! - *not free* means some configuration of the segment comes within `m + ε` of an obstacle or
+//!   lies in a joint box: a contact closer than ε to the margin counts as a collision.
+//!
+//! Each step is at least `ε/(2·v)` of the segment, so the work is bounded; in practice an edge
+//! well clear of the obstacles takes a handful of distance evaluations, a segment that grazes
+//! an obstacle at distance `δ` about `v·π/√(δ·κ)` for the curvature `κ` of the distance along
+//! it. More than [`MAX_EVALS`] evaluations (a segment sliding along an obstacle within a few ε)
+//! count as *not free*: conservative, never a hang.
+//!
+//! The collision body follows the C-space's mode: both link bodies for `full-link`, the tip
+//! point for `tip` and `tip-ik` (whose grid approximates exactly that).
+
+use twolink_kin::{Arm, JointPos, interpolate};
+
+use crate::collision::{Checker, Contact};
+
+/// The exact check's tolerance, metres: a configuration within `margin + EXACT_EPS_M` of an
+/// obstacle counts as a collision for the segment check (see the module doc).
+pub const EXACT_EPS_M: f64 = 1e-6;
+
+/// The most distance evaluations one segment check makes before it answers *not free*.
+pub const MAX_EVALS: usize = 1 << 20;
+
+/// Which bodies collide.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Bodies {
+    /// Both link bodies.
+    Links,
+    /// The tip point.
+    Tip,
+}
+
+/// Where a segment check stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Stop {
+    /// A configuration within `need + ε` of a workspace obstacle at this `t`.
+    Near(f64),
+    /// The segment enters a joint box at this `t`.
+    Box(f64),
+    /// The evaluation budget ran out at this `t`.
+    Budget(f64),
+}
+
+impl Stop {
+    pub fn t(self) -> f64 {
+        match self {
+            Stop::Near(t) | Stop::Box(t) | Stop::Budget(t) => t,
+        }
+    }
+}
+
+/// The first `t ∈ [0, 1]` at which `a + t·(b − a)` lies in a closed joint box, if any.
+fn first_box_entry(checker: &Checker, a: JointPos, b: JointPos) -> Option<f64> {
+    let d = b - a;
+    let mut first: Option<f64> = None;
+    for (min, max) in checker.joint_boxes() {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        let mut hit = true;
+        for k in 0..2 {
+            let (p, dk, mn, mx) = (a[k], d[k], min[k], max[k]);
+            if dk == 0.0 {
+                if !(p >= mn && p <= mx) {
+                    hit = false;
+                    break;
+                }
+            } else {
+                let (t0, t1) = ((mn - p) / dk, (mx - p) / dk);
+                let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+                lo = lo.max(t0);
+                hi = hi.min(t1);
+                if lo > hi {
+                    hit = false;
+                    break;
+                }
+            }
+        }
+        if hit {
+            first = Some(first.map_or(lo, |f| f.min(lo)));
+        }
+    }
+    first
+}
+
+/// Motion bounds per unit of `t` along `a → b`: `[link 1, link 2]` (or `[0, tip]` for the tip).
+fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b: JointPos) -> [f64; 2] {
+    let d = b - a;
+    let (d1, d12) = (d.q1.abs(), (d.q1 + d.q2).abs());
+    match bodies {
+        Bodies::Links => [reach[0] * d1, arm.a1() * d1 + reach[1] * d12],
+        Bodies::Tip => [0.0, arm.a1() * d1 + arm.a2() * d12],
+    }
+}
+
+/// Conservative advancement along `a → b` (both ends assumed inside the limits): `Ok(())` when
+/// every configuration keeps each body farther than `need + ε/2` from every workspace obstacle
+/// and outside every joint box, else where it stopped.
+pub(crate) fn advance(
+    checker: &Checker,
+    bodies: Bodies,
+    need_m: f64,
+    a: JointPos,
+    b: JointPos,
+) -> Result<(), Stop> {
+    let t_box = first_box_entry(checker, a, b);
+    let t_end = t_box.unwrap_or(1.0);
+    let v = motion(checker.arm(), checker.reach(), bodies, a, b);
+    let eps = EXACT_EPS_M;
+    let mut t = 0.0f64;
+    for _ in 0..MAX_EVALS {
+        let q = interpolate(a, b, t);
+        // beyond this distance the rest of the segment is covered: no need to measure further
+        let rest = 1.0 - t;
+        let cap = [need_m + eps + v[0] * rest + eps, need_m + eps + v[1] * rest + eps];
+        let dist = match bodies {
+            Bodies::Links => checker.link_distances(q, cap),
+            Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
+        };
+        let mut step = f64::INFINITY;
+        for k in 0..2 {
+            let slack = dist[k] - need_m;
+            if slack <= eps {
+                return Err(Stop::Near(t));
+            }
+            if v[k] > 0.0 {
+                step = step.min((slack - 0.5 * eps) / v[k]);
+            }
+        }
+        if t + step >= t_end {
+            return match t_box {
+                Some(tb) => Err(Stop::Box(tb)),
+                None => Ok(()),
+            };
+        }
+        t += step;
+    }
+    Err(Stop::Budget(t))
+}
+
+/// The contacts at a stop: within `need + ε` of the obstacles (or the box) at `q`.
+pub(crate) fn contacts_at(checker: &Checker, bodies: Bodies, need_m: f64, q: JointPos) -> Vec<Contact> {
+    let mut out = match bodies {
+        Bodies::Links => checker.contacts(q, need_m + EXACT_EPS_M),
+        Bodies::Tip => {
+            let mut c = checker.tip_contacts(q, need_m + EXACT_EPS_M);
+            c.extend(checker.box_contacts(q));
+            c
+        }
+    };
+    out.sort_by_key(|c| (c.obstacle, c.part));
+    out
+}
+
+/// True when `q` keeps each body farther than `need_m` from every workspace obstacle and lies in
+/// no joint box (the exact point check; no ε).
+pub(crate) fn point_free(checker: &Checker, bodies: Bodies, need_m: f64, q: JointPos) -> bool {
+    match bodies {
+        Bodies::Links => checker.is_free_exact(q, need_m),
+        Bodies::Tip => checker.box_contacts(q).is_empty() && checker.tip_distance(q, need_m + 1.0) > need_m,
+    }
+}
