@@ -412,18 +412,17 @@ fn resolve_xy(
     let best = valid
         .iter()
         .copied()
-        .filter(|g| cspace.is_free(*g))
+        // judged exactly, as the planner judges a goal (its grid cell does not matter)
+        .filter(|g| cspace.is_free_exact(*g))
         .min_by(|a, b| metric.distance(start, *a).total_cmp(&metric.distance(start, *b)));
     best.ok_or_else(|| {
         let why: Vec<String> = valid
             .iter()
             .map(|g| {
-                let contacts = cspace.explain(*g);
+                let contacts = cspace.contacts_exact(*g);
                 match contacts.first() {
                     Some(c) => format!("at {} {c}", describe_config(*g)),
-                    None => {
-                        format!("{} is too close to an obstacle for a certified cell", describe_config(*g))
-                    }
+                    None => format!("{} is beyond the joint limits", describe_config(*g)),
                 }
             })
             .collect();

@@ -62,11 +62,12 @@ fn check_outputs(scene_file: &Path, out: &Path, s: &Summary, raw: &serde_json::V
             assert!(q.waypoints_rad.is_empty());
             continue;
         }
-        // the path from summary.json, re-checked through cspace: the grid and the exact checker
+        // the path from summary.json, re-checked through cspace: the exact segment check and the
+        // exact point checker
         let path: Vec<JointPos> = q.waypoints_rad.iter().map(|&w| JointPos::from(w)).collect();
         assert_eq!(path[0].to_array(), scene.queries[k].start.to_array(), "query {k} starts at its start");
         for w in path.windows(2) {
-            assert!(cs.segment_free(w[0], w[1]), "query {k}: segment {:?} is not free", w);
+            assert!(cs.segment_free_exact(w[0], w[1]), "query {k}: segment {:?} is not free", w);
             let n = ((w[1] - w[0]).to_vector().amax() / 0.25f64.to_radians()).ceil().max(1.0) as usize;
             for i in 0..=n {
                 let p = interpolate(w[0], w[1], i as f64 / n as f64);

@@ -6,12 +6,15 @@
 //! arm preset or a custom arm, up to six obstacles of every kind (circles, rectangles, polygons,
 //! taught circles, joint boxes) with bounded finite values, a coarse grid (2°–10°), any collision
 //! mode, certified or not, margin, link body, roadmap nodes/neighbours/connection/weights/draw
-//! bound/seed, search settings and up to three queries with ends in free cells, on cell centres,
+//! bound/seed, search settings and up to three queries with ends in free cells, near contact
+//! (0.5–6 mm from an obstacle by the exact geometry, usually in a blocked cell), on cell centres,
 //! cell boundaries, joint limits, at the start or beyond the limits.
 //!
-//! Checks (`audit`): no panic; every returned path's segments pass `CSpace::segment_free` and, on a
-//! certified C-space, a dense exact check (0.25° steps); every "no path" reason holds, and "no
-//! path exists" agrees with `plan_grid` and an independent flood fill. Any violation panics.
+//! Checks (`audit`): no panic; every returned path's segments pass the exact continuous check
+//! `CSpace::segment_free_exact` and a dense exact point check (0.25° steps), certified or not;
+//! exactly free ends are never refused; every "no path" reason holds, and "no path exists" agrees
+//! with `plan_grid` and an independent flood fill of the free and band cells (certified grids).
+//! Any violation panics.
 #![no_main]
 
 #[path = "../../crates/prm/tests/soak/audit.rs"]

@@ -22,6 +22,7 @@
 //! closed cell, so a free segment is collision-free everywhere, not only at samples.
 
 use std::f64::consts::TAU;
+use std::sync::OnceLock;
 
 use twolink_kin::{Arm, JointLimits, JointPos, Point2};
 
@@ -86,8 +87,10 @@ pub struct SegmentContact {
     pub t: f64,
     /// That configuration.
     pub at: JointPos,
-    /// What is there (within `margin + ε`); empty when an end is beyond the limits or the
-    /// evaluation budget ran out.
+    /// What is there: the contacts within the margin when the check finds a configuration that
+    /// close within 64 steps of ε of travel past its stop (then `t`, `at` are that one), else
+    /// those within `margin + ε`; empty when an end is beyond the limits or the evaluation
+    /// budget ran out.
     pub contacts: Vec<Contact>,
     /// True when the check gave up after [`MAX_EVALS`](crate::MAX_EVALS) evaluations
     /// (the segment slides along an obstacle within a few ε): counted as not free.
@@ -102,7 +105,15 @@ pub struct CSpace {
     growth: Growth,
     fingerprint: u64,
     checker: Checker,
+    /// The free regions (see [`CSpace::region`]), labelled on first use.
+    regions: OnceLock<Vec<u32>>,
+    /// The regions with the band (see [`CSpace::band_region`]), labelled on first use.
+    band_regions: OnceLock<Vec<u32>>,
 }
+
+/// The clearance the band's cells and moves keep from the obstacles, beyond the margin, metres
+/// ([`CSpace::band_region`]): 0.5 mm.
+pub const BAND_CLEARANCE_M: f64 = 5e-4;
 
 impl CSpace {
     /// Builds the grid over the arm's joint limits: `n_k = ⌈(hi_k − lo_k)/Δ⌉ + 1` cells per joint
@@ -164,7 +175,15 @@ impl CSpace {
         grid.finish();
         let fingerprint = fingerprint(arm, obstacles, params);
         let checker = Checker::with_link_body(arm, obstacles, params.link_body);
-        Ok(CSpace { grid, params: *params, growth, fingerprint, checker })
+        Ok(CSpace {
+            grid,
+            params: *params,
+            growth,
+            fingerprint,
+            checker,
+            regions: OnceLock::new(),
+            band_regions: OnceLock::new(),
+        })
     }
 
     /// True when `q` is inside the joint limits and its cell is free. With a certified build this
@@ -185,6 +204,249 @@ impl CSpace {
     #[inline]
     pub fn segment_free(&self, a: JointPos, b: JointPos) -> bool {
         self.grid.segment_free(a, b)
+    }
+
+    /// The cells per joint whose centres lie inside the joint limits, `[m1, m2]`: the grid's last
+    /// cell centre passes the upper limit when the resolution does not divide the span (e.g. 118
+    /// cells at 3° over ±175°, the last centred at 176°). The other cells are used at their
+    /// centres clamped to the limits ([`CSpace::point`]).
+    pub fn usable_cells(&self) -> [usize; 2] {
+        let [n1, n2] = self.grid.shape;
+        let hi = self.grid.limits.hi;
+        let count = |n: usize, at: &dyn Fn(usize) -> f64, hi: f64| {
+            (0..n).rev().find(|&i| at(i) <= hi).map_or(0, |i| i + 1)
+        };
+        [count(n1, &|i| self.center(i, 0).q1, hi.q1), count(n2, &|j| self.center(0, j).q2, hi.q2)]
+    }
+
+    /// The centre of cell `(i, j)` clamped to the upper joint limits: the cell's point in the
+    /// graph of [`CSpace::region`] and of the grid planner.
+    #[inline]
+    pub fn point(&self, i: usize, j: usize) -> JointPos {
+        let (q, hi) = (self.center(i, j), self.grid.limits.hi);
+        JointPos::new(q.q1.min(hi.q1), q.q2.min(hi.q2))
+    }
+
+    /// The free region of cell `(i, j)`: a label shared by exactly the free cells connected to it
+    /// through 8-neighbour moves that [`CSpace::segment_free`] accepts between their points
+    /// ([`CSpace::point`]); inside the usable cells that is an axis move between two free cells,
+    /// or a diagonal whose two side cells are free too (the closed supercover through the shared
+    /// corner). `None` for a blocked or missing cell. Labelled once per C-space, on first use
+    /// (union–find over the cells, O(cells)); labels are dense from 1 in row-major order of
+    /// first appearance.
+    ///
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// // a joint-space wall across all of q2 splits the grid in two
+    /// let specs = [ObstacleSpec::JointBox { name: None, min_rad: [-0.1, -3.2], max_rad: [0.1, 3.2] }];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    /// let cell = |q| { let [i, j] = cs.cell_of(q).unwrap(); cs.region(i, j) };
+    /// let (a, b, c) = (JointPos::new(-1.0, 0.0), JointPos::new(1.0, 0.0), JointPos::new(2.0, 2.0));
+    /// assert!(cell(a).is_some() && cell(a) != cell(b) && cell(b) == cell(c));
+    /// assert_eq!(cell(JointPos::new(0.0, 0.0)), None);
+    /// ```
+    pub fn region(&self, i: usize, j: usize) -> Option<u32> {
+        let [n1, n2] = self.grid.shape;
+        if i >= n1 || j >= n2 {
+            return None;
+        }
+        let labels = self.regions.get_or_init(|| self.label_regions());
+        let l = labels[i * n2 + j];
+        (l != 0).then_some(l)
+    }
+
+    /// True when cell `(i, j)` belongs to the band: blocked on the grid, but its point
+    /// ([`CSpace::point`]) keeps [`BAND_CLEARANCE_M`] (plus the margin) from every obstacle by the
+    /// exact geometry of the build's collision bodies, and lies in no joint box.
+    pub fn is_band_cell(&self, i: usize, j: usize) -> bool {
+        let [n1, n2] = self.grid.shape;
+        i < n1 && j < n2 && !self.grid.is_free_cell(i, j) && {
+            let p = self.point(i, j);
+            self.segment_clear_exact(p, p, BAND_CLEARANCE_M)
+        }
+    }
+
+    /// The free region of cell `(i, j)` with the band resolved: as [`CSpace::region`], over the
+    /// free cells *and* the band cells ([`CSpace::is_band_cell`]), where a move between two free
+    /// cells is the grid's ([`CSpace::segment_free`]) and any other move between two such cells
+    /// joins them when the exact continuous check keeps it [`BAND_CLEARANCE_M`] clear
+    /// ([`CSpace::segment_clear_exact`]). Two configurations in different band regions have no
+    /// path through free and band cells at this resolution with that clearance. Labelled once
+    /// per C-space on first use, from the free cells outwards (only the band around the free
+    /// space is ever tested exactly); `None` for a cell that is neither free nor band.
+    ///
+    /// ```
+    /// use twolink_cspace::{CSpace, CSpaceParams, ObstacleSpec, Obstacles};
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// // two joint boxes leave a gap of 1.2 cells across q1 = 0: closed on the certified grid,
+    /// // open through the band
+    /// let d = 2f64.to_radians();
+    /// let specs = [
+    ///     ObstacleSpec::JointBox { name: None, min_rad: [-0.1, -3.2], max_rad: [0.1, 0.0] },
+    ///     ObstacleSpec::JointBox { name: None, min_rad: [-0.1, 1.2 * d], max_rad: [0.1, 3.2] },
+    /// ];
+    /// let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+    /// let params = CSpaceParams { resolution_rad: d, ..Default::default() };
+    /// let cs = CSpace::build(&arm, &obstacles, &params).unwrap();
+    /// let at = |q| { let [i, j] = cs.cell_of(q).unwrap(); (cs.region(i, j), cs.band_region(i, j)) };
+    /// let (a, b) = (at(JointPos::new(-1.0, 0.0)), at(JointPos::new(1.0, 0.0)));
+    /// assert!(a.0 != b.0 && a.1.is_some() && a.1 == b.1);
+    /// ```
+    pub fn band_region(&self, i: usize, j: usize) -> Option<u32> {
+        let [n1, n2] = self.grid.shape;
+        if i >= n1 || j >= n2 {
+            return None;
+        }
+        let labels = self.band_regions.get_or_init(|| self.label_band_regions());
+        let l = labels[i * n2 + j];
+        (l != 0).then_some(l)
+    }
+
+    fn label_band_regions(&self) -> Vec<u32> {
+        let [n1, n2] = self.grid.shape;
+        let n = n1 * n2;
+        let free = |c: usize| self.grid.is_free_cell(c / n2, c % n2);
+        // 0 unknown, 1 free, 2 band, 3 neither
+        let mut kind = vec![0u8; n];
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                parent[x as usize] = parent[parent[x as usize] as usize];
+                x = parent[x as usize];
+            }
+            x
+        }
+        // the free cells are joined as in `region`
+        for (c, k) in kind.iter_mut().enumerate() {
+            if free(c) {
+                *k = 1;
+            }
+        }
+        let mut first_of = vec![u32::MAX; n + 1];
+        for c in 0..n {
+            if let Some(r) = (kind[c] == 1).then(|| self.region(c / n2, c % n2)).flatten() {
+                let f = &mut first_of[r as usize];
+                if *f == u32::MAX {
+                    *f = c as u32;
+                } else {
+                    parent[c] = *f;
+                }
+            }
+        }
+        // breadth-first from every free cell into the band: each blocked neighbour is tested
+        // once; a move touching a band cell is checked exactly
+        let mut queue: std::collections::VecDeque<usize> = (0..n).filter(|&c| kind[c] == 1).collect();
+        while let Some(c) = queue.pop_front() {
+            let (i, j) = (c / n2, c % n2);
+            for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+                for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                    let d = a * n2 + b;
+                    if d == c || (kind[c] == 1 && kind[d] == 1) {
+                        continue; // free–free moves are the grid's, already joined
+                    }
+                    if kind[d] == 0 {
+                        kind[d] = if self.is_band_cell(a, b) { 2 } else { 3 };
+                        if kind[d] == 2 {
+                            queue.push_back(d);
+                        }
+                    }
+                    if kind[d] == 3 {
+                        continue;
+                    }
+                    let (rc, rd) = (find(&mut parent, c as u32), find(&mut parent, d as u32));
+                    if rc != rd
+                        && self.segment_clear_exact(self.point(i, j), self.point(a, b), BAND_CLEARANCE_M)
+                    {
+                        let (lo, hi) = if rc < rd { (rc, rd) } else { (rd, rc) };
+                        parent[hi as usize] = lo;
+                    }
+                }
+            }
+        }
+        let mut labels = vec![0u32; n];
+        let mut of_root = vec![0u32; n];
+        let mut next = 0u32;
+        for (c, label) in labels.iter_mut().enumerate() {
+            if kind[c] == 1 || kind[c] == 2 {
+                let r = find(&mut parent, c as u32) as usize;
+                if of_root[r] == 0 {
+                    next += 1;
+                    of_root[r] = next;
+                }
+                *label = of_root[r];
+            }
+        }
+        labels
+    }
+
+    fn label_regions(&self) -> Vec<u32> {
+        let [n1, n2] = self.grid.shape;
+        let [m1, m2] = self.usable_cells();
+        let free = |i: usize, j: usize| self.grid.is_free_cell(i, j);
+        let mut parent: Vec<u32> = (0..(n1 * n2) as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                parent[x as usize] = parent[parent[x as usize] as usize];
+                x = parent[x as usize];
+            }
+            x
+        }
+        let union = |parent: &mut Vec<u32>, a: usize, b: usize| {
+            let (ra, rb) = (find(parent, a as u32), find(parent, b as u32));
+            if ra != rb {
+                let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+                parent[hi as usize] = lo;
+            }
+        };
+        for i in 0..n1 {
+            for j in 0..n2 {
+                if !free(i, j) {
+                    continue;
+                }
+                let c = i * n2 + j;
+                // the forward neighbours: (i, j+1), (i+1, j-1), (i+1, j), (i+1, j+1)
+                let try_join = |a: usize, b: usize, parent: &mut Vec<u32>| {
+                    if a >= n1 || b >= n2 || !free(a, b) {
+                        return;
+                    }
+                    let joined = if a.max(i) + 1 > m1 || b.max(j) + 1 > m2 {
+                        self.grid.segment_free(self.point(i, j), self.point(a, b))
+                    } else if a != i && b != j {
+                        free(a, j) && free(i, b)
+                    } else {
+                        true
+                    };
+                    if joined {
+                        union(parent, c, a * n2 + b);
+                    }
+                };
+                try_join(i, j + 1, &mut parent);
+                if j > 0 {
+                    try_join(i + 1, j - 1, &mut parent);
+                }
+                try_join(i + 1, j, &mut parent);
+                try_join(i + 1, j + 1, &mut parent);
+            }
+        }
+        let mut labels = vec![0u32; n1 * n2];
+        let mut next = 0u32;
+        let mut of_root = vec![0u32; n1 * n2];
+        for (c, label) in labels.iter_mut().enumerate() {
+            if !free(c / n2, c % n2) {
+                continue;
+            }
+            let r = find(&mut parent, c as u32) as usize;
+            if of_root[r] == 0 {
+                next += 1;
+                of_root[r] = next;
+            }
+            *label = of_root[r];
+        }
+        labels
     }
 
     /// The cell containing `q` (nearest centre), or `None` beyond the joint limits or for NaN.
@@ -265,6 +527,23 @@ impl CSpace {
         }
     }
 
+    /// What collides at `q` by the exact geometry of the build's collision bodies (both links for
+    /// `full-link`, the tip for `tip` and `tip-ik`), with the margin, and every joint box
+    /// containing `q`; by obstacle, then part. Empty exactly when [`CSpace::is_free_exact`] holds
+    /// for a `q` inside the limits.
+    pub fn contacts_exact(&self, q: JointPos) -> Vec<Contact> {
+        let m = self.params.margin_m;
+        match self.bodies() {
+            Bodies::Links => self.checker.contacts(q, m),
+            Bodies::Tip => {
+                let mut c = self.checker.tip_contacts(q, m);
+                c.extend(self.checker.box_contacts(q));
+                c.sort_by_key(|c| (c.obstacle, c.part));
+                c
+            }
+        }
+    }
+
     /// The exact point check: `q` is inside the joint limits, lies in no joint box, and the
     /// collision bodies of the build's mode (both links for `full-link`, the tip for `tip` and
     /// `tip-ik`) are farther than the margin from every workspace obstacle. Independent of the
@@ -313,9 +592,16 @@ impl CSpace {
     /// configuration keeps at least `margin + clearance + ε/2` from every obstacle.
     pub fn segment_clear_exact(&self, a: JointPos, b: JointPos, clearance_m: f64) -> bool {
         let lim = &self.grid.limits;
+        let need = self.params.margin_m + clearance_m;
+        // a colliding segment usually collides at its middle or quarters: test those points first
+        // (one exact evaluation each) before the advancement, which needs many steps to close in
         lim.contains(a)
             && lim.contains(b)
-            && exact::advance(&self.checker, self.bodies(), self.params.margin_m + clearance_m, a, b).is_ok()
+            && (a == b
+                || [0.5, 0.25, 0.75].iter().all(|&t| {
+                    exact::point_free(&self.checker, self.bodies(), need, twolink_kin::interpolate(a, b, t))
+                }))
+            && exact::advance(&self.checker, self.bodies(), need, a, b).is_ok()
     }
 
     /// Where the exact segment check of [`CSpace::segment_free_exact`] first stops along
@@ -342,9 +628,17 @@ impl CSpace {
         }
         let need = self.params.margin_m;
         let stop = exact::advance(&self.checker, self.bodies(), need, a, b).err()?;
-        let at = twolink_kin::interpolate(a, b, stop.t());
-        let contacts = exact::contacts_at(&self.checker, self.bodies(), need, at);
-        Some(SegmentContact { t: stop.t(), at, contacts, budget: matches!(stop, Stop::Budget(_)) })
+        let budget = matches!(stop, Stop::Budget(_));
+        // a stop within ε of the margin: the true contact (within the margin itself) usually
+        // follows within a few ε of travel; report it when there is one
+        let t =
+            if budget { stop.t() } else { exact::refine(&self.checker, self.bodies(), need, a, b, stop.t()) };
+        let at = twolink_kin::interpolate(a, b, t);
+        let mut contacts = self.contacts_exact(at);
+        if contacts.is_empty() && !budget {
+            contacts = exact::contacts_at(&self.checker, self.bodies(), need, at);
+        }
+        Some(SegmentContact { t, at, contacts, budget })
     }
 }
 

@@ -180,3 +180,26 @@ pub(crate) fn point_free(checker: &Checker, bodies: Bodies, need_m: f64, q: Join
         Bodies::Tip => checker.box_contacts(q).is_empty() && checker.tip_distance(q, need_m + 1.0) > need_m,
     }
 }
+
+/// From a stop at `t0` (a configuration within `need + ε`), the first of up to 64 configurations
+/// `ε/v` of body travel apart, onwards to `t = 1`, that is within `need` itself (a contact, not
+/// only within the tolerance); `t0` when there is none.
+pub(crate) fn refine(
+    checker: &Checker,
+    bodies: Bodies,
+    need_m: f64,
+    a: JointPos,
+    b: JointPos,
+    t0: f64,
+) -> f64 {
+    let v = motion(checker.arm(), checker.reach(), bodies, a, b);
+    let speed = v[0].max(v[1]);
+    if speed <= 0.0 {
+        return t0;
+    }
+    let dt = EXACT_EPS_M / speed;
+    (0..=64)
+        .map(|k| (t0 + k as f64 * dt).min(1.0))
+        .find(|&t| !point_free(checker, bodies, need_m, interpolate(a, b, t)))
+        .unwrap_or(t0)
+}

@@ -48,7 +48,7 @@ mod taught;
 mod workspace;
 
 pub use collision::{Checker, Contact, Part};
-pub use cspace::{CSpace, Growth, SegmentContact};
+pub use cspace::{BAND_CLEARANCE_M, CSpace, Growth, SegmentContact};
 pub use error::{Error, ObstacleRef, Result};
 pub use exact::{EXACT_EPS_M, MAX_EVALS};
 pub use geom::ConvexPolygon;

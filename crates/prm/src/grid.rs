@@ -17,14 +17,17 @@
 //! this graph: an 8-connected path is at most `1/cos 22.5° ≈ 1.082` times the shortest
 //! continuous path through the same cells, so a shortcut roadmap path can come out shorter.
 
-use twolink_cspace::CSpace;
+use twolink_cspace::{BAND_CLEARANCE_M, CSpace};
 use twolink_kin::{Arm, JointMetric, JointPos};
+
+use twolink_kin::interpolate;
 
 use crate::End;
 use crate::nopath::NoPath;
-use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, check_segments, segment_cost};
+use crate::path::{
+    COINCIDE_RAD, PathPlan, Source, check_config, check_segments, grid_certifies, segment_cost, segment_ok,
+};
 use crate::roadmap::usable_cells;
-use crate::search::astar;
 use crate::shortcut::shortcut;
 use crate::spec::{Cost, SearchParams};
 
@@ -65,12 +68,12 @@ pub fn plan_grid(
     check_config(cspace, End::Goal, goal)?;
     let arm = cspace.checker().arm();
     if metric.distance(start, goal) <= COINCIDE_RAD {
-        // as `Roadmap::query` answers: even a free start on the edge of a blocked cell, which no
-        // straight segment can leave, is its own path
+        // as `Roadmap::query` answers: even a free start no straight segment can leave is its own
+        // path
         return finish(cspace, metric, arm, vec![start], params, Source::Grid);
     }
-    let Some((raw, _)) = grid_path(cspace, metric, params.cost, start, goal) else {
-        return Err(NoPath::Separated { resolution_rad: cspace.resolution_rad() });
+    let Some((raw, _)) = grid_route(cspace, metric, params.cost, start, goal)? else {
+        return Err(NoPath::separated(cspace));
     };
     finish(cspace, metric, arm, raw, params, Source::Grid)
 }
@@ -89,21 +92,153 @@ pub(crate) fn finish(
     } else {
         raw.clone()
     };
-    // the planner never returns a colliding path: check again what goes out
-    check_segments(cspace, &raw)?;
+    // the planner never returns a colliding path: the exact check of what goes out
     check_segments(cspace, &waypoints)?;
     Ok(PathPlan::measured(arm, waypoints, raw, source))
 }
 
-/// The optimal grid path (start, cell points with straight runs merged, goal) and its cost, or
-/// `None` when the goal cannot be reached. Start and goal must be free.
+/// The most repairs of a grid path that the exact check refuses (centre-tested or `tip-ik`
+/// grids only) before the query is reported.
+const MAX_REPAIRS: usize = 64;
+
+/// The grid planner's route from `start` to `goal` (both exactly free): `Ok(Some((path,
+/// cost)))`, `Ok(None)` when no grid path exists, or [`NoPath::Unrepaired`] when the paths of a
+/// grid that does not certify its cells kept failing the exact check. On a certified grid every
+/// move is proven by the supercover check and the search runs once; otherwise each found path is
+/// checked exactly, the path cell nearest to where it collides is banned, and the search runs
+/// again (at most [`MAX_REPAIRS`] times).
+pub(crate) fn grid_route(
+    cspace: &CSpace,
+    metric: &JointMetric,
+    cost: Cost,
+    start: JointPos,
+    goal: JointPos,
+) -> Result<Option<(Vec<JointPos>, f64)>, NoPath> {
+    let mut banned: Vec<usize> = Vec::new();
+    let certifies = grid_certifies(cspace);
+    if certifies {
+        // the certified grid first; where it has no path, the band along the obstacles
+        return Ok(grid_path(cspace, metric, cost, start, goal, &banned, false)
+            .or_else(|| grid_path(cspace, metric, cost, start, goal, &banned, true))
+            .map(|(path, total, _)| (path, total)));
+    }
+    for _ in 0..=MAX_REPAIRS {
+        let Some((path, total, cells)) = grid_path(cspace, metric, cost, start, goal, &banned, false) else {
+            return Ok(None);
+        };
+        let Some(stop) = path.windows(2).find_map(|w| cspace.segment_contact_exact(w[0], w[1])) else {
+            return Ok(Some((path, total)));
+        };
+        let n2 = cspace.shape()[1];
+        let Some(&worst) = cells.iter().min_by(|&&a, &&b| {
+            let (pa, pb) = (cspace.point(a / n2, a % n2), cspace.point(b / n2, b % n2));
+            metric.distance(pa, stop.at).total_cmp(&metric.distance(pb, stop.at))
+        }) else {
+            // the direct segment was accepted exactly: it cannot fail
+            return Err(NoPath::Unrepaired { tries: banned.len(), at: stop.at });
+        };
+        banned.push(worst);
+        banned.sort_unstable();
+    }
+    let at = interpolate(start, goal, 0.5);
+    Err(NoPath::Unrepaired { tries: banned.len(), at })
+}
+
+/// The most rings of cells around a start or goal searched for cells it sees along an exactly
+/// free segment (ring 1 is its own cell and the 8 around it; further rings only when the nearer
+/// ones give none, e.g. for a configuration in the band the certified grid blocks).
+pub(crate) const ATTACH_RINGS: usize = 8;
+
+/// The free cells `q` sees along a free segment ([`segment_ok`]): the first ring around its cell
+/// (up to [`ATTACH_RINGS`]) that has any, with the segment costs.
+fn attach(
+    cspace: &CSpace,
+    q: JointPos,
+    banned: &[usize],
+    band: bool,
+    seg: &impl Fn(JointPos, JointPos) -> f64,
+) -> Vec<(usize, f64)> {
+    let Some([i, j]) = cspace.cell_of(q) else { return Vec::new() };
+    let [n1, n2] = cspace.shape();
+    let mut v = Vec::new();
+    for r in 1..=ATTACH_RINGS {
+        let (a0, a1) = (i.saturating_sub(r), (i + r).min(n1 - 1));
+        let (b0, b1) = (j.saturating_sub(r), (j + r).min(n2 - 1));
+        for a in a0..=a1 {
+            for b in b0..=b1 {
+                let ring = a.abs_diff(i).max(b.abs_diff(j));
+                if !(ring == r || (r == 1 && ring == 0)) {
+                    continue;
+                }
+                let c = a * n2 + b;
+                let node = cspace.is_free_cell(a, b) || (band && cspace.band_region(a, b).is_some());
+                if !node || banned.binary_search(&c).is_ok() {
+                    continue;
+                }
+                let p = cspace.point(a, b);
+                if segment_ok(cspace, q, p) {
+                    v.push((c, seg(q, p)));
+                }
+            }
+        }
+        if !v.is_empty() || (a0 == 0 && b0 == 0 && a1 == n1 - 1 && b1 == n2 - 1) {
+            break;
+        }
+    }
+    v
+}
+
+/// A node of the grid search's open list: least `f` first, then the deeper (larger `g`), then
+/// the lower cell index (deterministic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    cell: u32,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.f.total_cmp(&self.f).then_with(|| self.g.total_cmp(&o.g)).then_with(|| o.cell.cmp(&self.cell))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// Per-thread search buffers, reused across queries: a cell's `g` and parent are valid only when
+/// its stamp is the current search's (no clearing of 123 201 cells per query).
+#[derive(Default)]
+struct Scratch {
+    stamp: Vec<u32>,
+    g: Vec<f64>,
+    parent: Vec<u32>,
+    closed: Vec<u32>,
+    now: u32,
+    heap: std::collections::BinaryHeap<Open>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// The optimal grid path (start, cell points with straight runs merged, goal), its cost, and the
+/// cells it passes, or `None` when the goal cannot be reached. Start and goal must be free;
+/// `banned` (sorted) cells are treated as blocked.
 pub(crate) fn grid_path(
     cspace: &CSpace,
     metric: &JointMetric,
     cost: Cost,
     start: JointPos,
     goal: JointPos,
-) -> Option<(Vec<JointPos>, f64)> {
+    banned: &[usize],
+    band: bool,
+) -> Option<(Vec<JointPos>, f64, Vec<usize>)> {
     let arm = cspace.checker().arm();
     let [n1, n2] = cspace.shape();
     // cells from row m1 / column m2 on have their centres beyond the upper limit (see the module
@@ -111,115 +246,209 @@ pub(crate) fn grid_path(
     let [m1, m2] = usable_cells(cspace);
     let cells = n1 * n2;
     let goal_node = cells; // a virtual node
-    let hi = cspace.limits().hi;
-    let point = |c: usize| {
-        let q = cspace.center(c / n2, c % n2);
-        JointPos::new(q.q1.min(hi.q1), q.q2.min(hi.q2))
-    };
+    let point = |c: usize| cspace.point(c / n2, c % n2);
     let seg = |a: JointPos, b: JointPos| segment_cost(cost, metric, arm, a, b);
-    let around = |q: JointPos| -> Vec<(usize, f64)> {
-        let Some([i, j]) = cspace.cell_of(q) else { return Vec::new() };
-        let mut v = Vec::new();
-        for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
-            for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
-                let p = point(a * n2 + b);
-                if cspace.is_free_cell(a, b) && cspace.segment_free(q, p) {
-                    v.push((a * n2 + b, seg(q, p)));
-                }
-            }
-        }
-        v
-    };
-    let mut sources = around(start);
-    if cspace.segment_free(start, goal) {
-        sources.push((goal_node, seg(start, goal)));
-    }
+    let sources = attach(cspace, start, banned, band, &seg);
+    let direct = segment_ok(cspace, start, goal);
     // the cells that see the goal, sorted for a binary search, with the cost to the goal
-    let mut targets: Vec<(usize, f64)> =
-        around(goal).into_iter().map(|(c, _)| (c, seg(point(c), goal))).collect();
+    let mut targets: Vec<(usize, f64)> = attach(cspace, goal, banned, band, &seg);
     targets.sort_unstable_by_key(|t| t.0);
+    if direct {
+        let path = vec![start, goal];
+        return Some((path, seg(start, goal), Vec::new()));
+    }
+    // different free regions: no grid path (labelled once per C-space)
+    let region = |c: usize| {
+        if band { cspace.band_region(c / n2, c % n2) } else { cspace.region(c / n2, c % n2) }
+    };
+    let mut goal_regions: Vec<u32> = targets.iter().filter_map(|t| region(t.0)).collect();
+    goal_regions.sort_unstable();
+    if !sources.iter().filter_map(|s| region(s.0)).any(|r| goal_regions.binary_search(&r).is_ok()) {
+        return None;
+    }
     let step = cspace.resolution_rad();
-    let axis = [
-        metric.distance(JointPos::ZERO, JointPos::new(step, 0.0)),
-        metric.distance(JointPos::ZERO, JointPos::new(0.0, step)),
-    ];
+    let [w1, w2] = metric.weights();
+    let (ax1, ax2) = (w1 * step, w2 * step);
     let diag = metric.distance(JointPos::ZERO, JointPos::new(step, step));
     let goal_tip = arm.tip(goal);
+    // the octile distance in cells is the exact 8-connected cost in free space; to a continuous
+    // goal reached by a straight segment from a target cell it may overestimate by at most
+    // (octile − straight) of that last segment: subtract the largest such gap
+    let octile = |d1: f64, d2: f64| {
+        let (u, v) = (d1.abs() / step, d2.abs() / step);
+        let k = u.min(v);
+        k * diag + (u - k) * ax1 + (v - k) * ax2
+    };
+    // a move between clamped edge points costs its straight length, which can be less than the
+    // octile distance of its displacement: with clamped cells the plain metric distance is the
+    // heuristic
+    let clamped = m1 < n1 || m2 < n2;
+    let gap = targets
+        .iter()
+        .map(|t| {
+            let d = point(t.0) - goal;
+            octile(d.q1, d.q2) - metric.distance(point(t.0), goal)
+        })
+        .fold(0.0f64, f64::max);
     let heuristic = |c: usize| -> f64 {
-        if c == goal_node {
-            return 0.0;
-        }
+        let p = point(c);
         match cost {
-            Cost::Joint => metric.distance(point(c), goal),
-            Cost::Tip => (arm.tip(point(c)) - goal_tip).norm(),
+            Cost::Joint if clamped => metric.distance(p, goal),
+            Cost::Joint => {
+                let d = p - goal;
+                (octile(d.q1, d.q2) - gap).max(metric.distance(p, goal))
+            }
+            Cost::Tip => (arm.tip(p) - goal_tip).norm(),
         }
     };
-    let successors = |c: usize, out: &mut Vec<(usize, f64)>| {
-        if c == goal_node {
-            return;
+    let is_banned = |c: usize| !banned.is_empty() && banned.binary_search(&c).is_ok();
+    let free = |a: usize, b: usize| cspace.is_free_cell(a, b) && !is_banned(a * n2 + b);
+    SCRATCH.with(|s| {
+        let s = &mut *s.borrow_mut();
+        if s.stamp.len() < cells + 1 {
+            s.stamp = vec![0; cells + 1];
+            s.g = vec![0.0; cells + 1];
+            s.parent = vec![0; cells + 1];
+            s.closed = vec![0; cells + 1];
+            s.now = 0;
         }
-        if let Ok(k) = targets.binary_search_by_key(&c, |t| t.0) {
-            out.push((goal_node, targets[k].1));
+        s.now = s.now.wrapping_add(1);
+        if s.now == 0 {
+            s.stamp.fill(0);
+            s.closed.fill(0);
+            s.now = 1;
         }
-        let (i, j) = (c / n2, c % n2);
-        if i + 1 >= m1 || j + 1 >= m2 {
-            // next to or in the clamped edge cells: every move checked as a segment
-            for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
-                for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
-                    let d = a * n2 + b;
-                    if d != c && cspace.is_free_cell(a, b) && cspace.segment_free(point(c), point(d)) {
-                        out.push((d, seg(point(c), point(d))));
+        let now = s.now;
+        const NONE: u32 = u32::MAX;
+        s.heap.clear();
+        let Scratch { stamp, g, parent, closed, heap, .. } = s;
+        macro_rules! relax {
+            ($v:expr, $gv:expr, $from:expr) => {{
+                let (v, gv): (usize, f64) = ($v, $gv);
+                if stamp[v] != now || gv < g[v] {
+                    stamp[v] = now;
+                    g[v] = gv;
+                    parent[v] = $from;
+                    let h = if v == goal_node { 0.0 } else { heuristic(v) };
+                    heap.push(Open { f: gv + h, g: gv, cell: v as u32 });
+                }
+            }};
+        }
+        for &(c, c0) in &sources {
+            relax!(c, c0, NONE);
+        }
+        while let Some(Open { g: gu, cell, .. }) = heap.pop() {
+            let c = cell as usize;
+            if closed[c] == now || gu > g[c] {
+                continue;
+            }
+            closed[c] = now;
+            if c == goal_node {
+                let mut nodes = vec![c];
+                let mut x = c;
+                while parent[x] != NONE {
+                    x = parent[x] as usize;
+                    nodes.push(x);
+                }
+                nodes.reverse();
+                let mut path = vec![start];
+                path.extend(nodes.iter().filter(|&&c| c != goal_node).map(|&c| point(c)));
+                path.push(goal);
+                let edge = |c: usize| c / n2 >= m1 || c % n2 >= m2;
+                let cells_on: Vec<usize> = nodes.iter().copied().filter(|&c| c != goal_node).collect();
+                return Some((merge_runs(&nodes, n2, path, edge), gu, cells_on));
+            }
+            if let Ok(k) = targets.binary_search_by_key(&c, |t| t.0) {
+                relax!(goal_node, gu + targets[k].1, cell);
+            }
+            let (i, j) = (c / n2, c % n2);
+            if band {
+                // with the band: moves between free cells as below, any other move between
+                // free or band cells when the exact check keeps it BAND_CLEARANCE_M clear
+                let fc = cspace.is_free_cell(i, j);
+                for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+                    for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                        let d = a * n2 + b;
+                        if d == c || is_banned(d) {
+                            continue;
+                        }
+                        let fd = cspace.is_free_cell(a, b);
+                        let ok = if fc && fd {
+                            if i + 1 >= m1 || j + 1 >= m2 || a + 1 >= m1 || b + 1 >= m2 {
+                                cspace.segment_free(point(c), point(d))
+                            } else {
+                                a == i || b == j || (cspace.is_free_cell(a, j) && cspace.is_free_cell(i, b))
+                            }
+                        } else {
+                            cspace.band_region(a, b).is_some()
+                                && cspace.segment_clear_exact(point(c), point(d), BAND_CLEARANCE_M)
+                        };
+                        if ok {
+                            relax!(d, gu + seg(point(c), point(d)), cell);
+                        }
                     }
                 }
+                continue;
             }
-            return;
+            if i + 1 >= m1 || j + 1 >= m2 {
+                // next to or in the clamped edge cells: every move checked as a segment
+                for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+                    for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                        let d = a * n2 + b;
+                        if d != c && free(a, b) && segment_ok_grid(cspace, point(c), point(d)) {
+                            relax!(d, gu + seg(point(c), point(d)), cell);
+                        }
+                    }
+                }
+                continue;
+            }
+            let (up_i, up_j, dn_i, dn_j) = (i + 1 < n1, j + 1 < n2, i > 0, j > 0);
+            let (fi_up, fi_dn) = (up_i && free(i + 1, j), dn_i && free(i - 1, j));
+            let (fj_up, fj_dn) = (up_j && free(i, j + 1), dn_j && free(i, j - 1));
+            macro_rules! push {
+                ($a:expr, $b:expr, $joint_cost:expr) => {{
+                    let d = $a * n2 + $b;
+                    let c_ab = match cost {
+                        Cost::Joint => $joint_cost,
+                        Cost::Tip => arm.tip_segment_length(point(c), point(d)),
+                    };
+                    relax!(d, gu + c_ab, cell);
+                }};
+            }
+            if fi_up {
+                push!(i + 1, j, ax1);
+            }
+            if fi_dn {
+                push!(i - 1, j, ax1);
+            }
+            if fj_up {
+                push!(i, j + 1, ax2);
+            }
+            if fj_dn {
+                push!(i, j - 1, ax2);
+            }
+            // a diagonal needs both side cells free (the supercover through the shared corner)
+            if fi_up && fj_up && free(i + 1, j + 1) {
+                push!(i + 1, j + 1, diag);
+            }
+            if fi_up && fj_dn && free(i + 1, j - 1) {
+                push!(i + 1, j - 1, diag);
+            }
+            if fi_dn && fj_up && free(i - 1, j + 1) {
+                push!(i - 1, j + 1, diag);
+            }
+            if fi_dn && fj_dn && free(i - 1, j - 1) {
+                push!(i - 1, j - 1, diag);
+            }
         }
-        let free = |a: usize, b: usize| cspace.is_free_cell(a, b);
-        let up_i = i + 1 < n1;
-        let up_j = j + 1 < n2;
-        let (dn_i, dn_j) = (i > 0, j > 0);
-        let (fi_up, fi_dn) = (up_i && free(i + 1, j), dn_i && free(i - 1, j));
-        let (fj_up, fj_dn) = (up_j && free(i, j + 1), dn_j && free(i, j - 1));
-        let mut push = |a: usize, b: usize, joint_cost: f64| {
-            let d = a * n2 + b;
-            let c_ab = match cost {
-                Cost::Joint => joint_cost,
-                Cost::Tip => arm.tip_segment_length(point(c), point(d)),
-            };
-            out.push((d, c_ab));
-        };
-        if fi_up {
-            push(i + 1, j, axis[0]);
-        }
-        if fi_dn {
-            push(i - 1, j, axis[0]);
-        }
-        if fj_up {
-            push(i, j + 1, axis[1]);
-        }
-        if fj_dn {
-            push(i, j - 1, axis[1]);
-        }
-        // a diagonal needs both side cells free (the supercover through the shared corner)
-        if fi_up && fj_up && free(i + 1, j + 1) {
-            push(i + 1, j + 1, diag);
-        }
-        if fi_up && fj_dn && free(i + 1, j - 1) {
-            push(i + 1, j - 1, diag);
-        }
-        if fi_dn && fj_up && free(i - 1, j + 1) {
-            push(i - 1, j + 1, diag);
-        }
-        if fi_dn && fj_dn && free(i - 1, j - 1) {
-            push(i - 1, j - 1, diag);
-        }
-    };
-    let (nodes, total) = astar(cells + 1, &sources, successors, heuristic, goal_node)?;
-    let mut path = vec![start];
-    path.extend(nodes.iter().filter(|&&c| c != goal_node).map(|&c| point(c)));
-    path.push(goal);
-    let edge = |c: usize| c / n2 >= m1 || c % n2 >= m2;
-    Some((merge_runs(&nodes, n2, path, edge), total))
+        None
+    })
+}
+
+/// A move between the points of two free cells next to the clamped edge: the grid's supercover
+/// check (the move is part of the grid graph exactly when it accepts it).
+fn segment_ok_grid(cspace: &CSpace, a: JointPos, b: JointPos) -> bool {
+    cspace.segment_free(a, b)
 }
 
 /// Drops the interior points of straight runs of equal grid moves (the same geometric path);
@@ -310,7 +539,7 @@ mod tests {
         // from the folded-down corridor (q2 ≈ −2.8) across the circles' bands to q2 ≈ 2.8
         let (a, b) = (JointPos::new(-2.5, -2.8), JointPos::new(2.6, 2.8));
         assert!(cs.is_free(a) && cs.is_free(b) && !cs.segment_free(a, b));
-        let (path, total) = grid_path(&cs, &m, Cost::Joint, a, b).unwrap();
+        let (path, total, _) = grid_path(&cs, &m, Cost::Joint, a, b, &[], false).unwrap();
         // the merged path has the same length as the cost A* found
         assert!((m.path_length(&path) - total).abs() < 1e-9);
         assert!(path.windows(2).all(|w| cs.segment_free(w[0], w[1])));

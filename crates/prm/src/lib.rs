@@ -41,7 +41,7 @@
 //! let plan = roadmap.query(&cs, start, goal, &search, &mut rng).unwrap();
 //! assert_eq!(plan.waypoints[0], start);
 //! assert_eq!(*plan.waypoints.last().unwrap(), goal);
-//! assert!(plan.waypoints.windows(2).all(|w| cs.segment_free(w[0], w[1])));
+//! assert!(plan.waypoints.windows(2).all(|w| cs.segment_free_exact(w[0], w[1])));
 //! // the bottle is in the way of the straight segment: link 2 folds to pass it
 //! assert!(!cs.segment_free(start, goal) && plan.segments() >= 2);
 //! ```

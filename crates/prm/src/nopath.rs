@@ -159,14 +159,20 @@ pub enum NoPath {
         nearest: Option<Box<Contact>>,
     },
     /// The grid planner found no path: start and goal lie in different free regions of the
-    /// C-space grid, so no path exists at this resolution.
+    /// C-space grid, so no path exists at this resolution, and (`band_clearance_m`, on a certified
+    /// grid) none either through the band of blocked cells whose points keep that clearance, by
+    /// moves the exact check keeps that clear ([`twolink_cspace::CSpace::band_region`]).
     #[error(
-        "no path exists: start and goal lie in different free regions of the C-space grid (at {:.4}° resolution)",
-        resolution_rad.to_degrees()
+        "no path exists: start and goal lie in different free regions of the C-space grid (at {:.4}° resolution){}",
+        resolution_rad.to_degrees(),
+        band_clearance_m.map(|c| format!(", and no way through its blocked cells' centres clears the obstacles by {:.1} mm", c * 1e3)).unwrap_or_default()
     )]
     Separated {
         /// The grid resolution, radians.
         resolution_rad: f64,
+        /// The clearance of the band search, metres; `None` when the grid does not certify its
+        /// cells (no band search).
+        band_clearance_m: Option<f64>,
     },
     /// The roadmap does not connect start and goal although the grid does.
     #[error(
@@ -201,6 +207,27 @@ pub enum NoPath {
     /// A given path has no waypoint.
     #[error("the path has no waypoints")]
     Empty,
+    /// The paths found on a grid that does not certify its cells (centre-tested, or `tip-ik`)
+    /// kept failing the exact check, and the repairs gave up.
+    #[error(
+        "no collision-free path found: the grid's paths cross obstacles between its cell centres (last near {at}) and {tries} repairs did not help; build the C-space with cspace.certified = true"
+    )]
+    Unrepaired {
+        /// Cells or edges banned before giving up.
+        tries: usize,
+        /// Where the last refused path collided.
+        at: JointPos,
+    },
+}
+
+impl NoPath {
+    /// "No path exists" on this C-space (with the band's clearance when its grid certifies).
+    pub(crate) fn separated(cspace: &twolink_cspace::CSpace) -> NoPath {
+        NoPath::Separated {
+            resolution_rad: cspace.resolution_rad(),
+            band_clearance_m: crate::path::grid_certifies(cspace).then_some(twolink_cspace::BAND_CLEARANCE_M),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -232,11 +259,15 @@ mod tests {
             r.to_string(),
             r#"goal (0.000000, 1.000000) rad lies in a blocked cell of the C-space grid, 0.0123 m from obstacles[1] (rect "shelf"), inside the grid's safety bound"#
         );
-        let r = NoPath::Separated { resolution_rad: 1f64.to_radians() };
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band_clearance_m: None };
         assert_eq!(
             r.to_string(),
             "no path exists: start and goal lie in different free regions of the C-space grid (at 1.0000° resolution)"
         );
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band_clearance_m: Some(5e-4) };
+        assert!(r.to_string().ends_with(
+            "(at 1.0000° resolution), and no way through its blocked cells' centres clears the obstacles by 0.5 mm"
+        ));
         let r = NoPath::TooSparse {
             nodes: 50,
             detail: Sparse::Disconnected,

@@ -1,11 +1,13 @@
 //! A planned (or given) path and the checks every path passes before anyone sees it: each
-//! waypoint inside the limits, collision-free by the exact checker and in a free grid cell, each
-//! segment accepted by `cspace`'s supercover check ([`CSpace::segment_free`]). With a certified
-//! C-space that makes every point of every segment collision-free.
+//! waypoint inside the limits and collision-free by the exact geometry (its grid cell does not
+//! matter), each segment accepted by `cspace`'s exact continuous check
+//! ([`CSpace::segment_free_exact`]): every point of every segment is collision-free with the
+//! margin, in both `certified` modes. The planner's own segment test ([`segment_ok`]) asks the
+//! certified grid first and the exact check where the grid cannot prove it.
 
 use serde::Serialize;
-use twolink_cspace::{CSpace, CollisionMode, Contact};
-use twolink_kin::{Arm, JointMetric, JointPos, interpolate};
+use twolink_cspace::{CSpace, CollisionMode, Contact, SegmentContact};
+use twolink_kin::{Arm, JointMetric, JointPos};
 
 use crate::nopath::{End, NoPath};
 use crate::spec::Cost;
@@ -110,14 +112,24 @@ impl PathPlan {
     }
 }
 
-/// What collides at `q` by the exact geometry of the whole links (`cspace.explain`), in the
-/// `full-link` mode; in the `tip` and `tip-ik` modes the links are not collision bodies, so only
-/// the grid speaks and this is empty.
-fn contacts(cspace: &CSpace, q: JointPos) -> Vec<Contact> {
-    if cspace.params().collision == CollisionMode::FullLink { cspace.explain(q) } else { Vec::new() }
+/// True when the grid's own segment check already proves a segment collision-free everywhere:
+/// a certified build of the `full-link` or `tip` mode (the `tip-ik` transform and centre-tested
+/// cells prove nothing between samples).
+pub(crate) fn grid_certifies(cspace: &CSpace) -> bool {
+    cspace.params().certified && cspace.params().collision != CollisionMode::TipIk
 }
 
-/// The nearest link–obstacle pair at `q` (`full-link` mode only, as [`contacts`]).
+/// The planner's segment test: collision-free at every configuration, with the margin. The
+/// certified grid's supercover check answers first when it proves it (a few word reads);
+/// otherwise the exact continuous check of `cspace` ([`CSpace::segment_free_exact`]) decides,
+/// so a segment into the band the certified grid blocks, or any segment of a centre-tested
+/// grid, is judged by the exact geometry.
+#[inline]
+pub(crate) fn segment_ok(cspace: &CSpace, a: JointPos, b: JointPos) -> bool {
+    (grid_certifies(cspace) && cspace.segment_free(a, b)) || cspace.segment_free_exact(a, b)
+}
+
+/// The nearest part–obstacle pair at `q` (`full-link` mode only).
 fn nearest(cspace: &CSpace, q: JointPos) -> Option<Box<Contact>> {
     if cspace.params().collision == CollisionMode::FullLink {
         cspace.checker().nearest(q).map(Box::new)
@@ -126,8 +138,10 @@ fn nearest(cspace: &CSpace, q: JointPos) -> Option<Box<Contact>> {
     }
 }
 
-/// Checks one configuration: finite and inside the limits, collision-free by the exact checker
-/// (with the C-space's margin; `full-link` mode), and in a free grid cell.
+/// Checks one configuration exactly: finite and inside the limits, and collision-free by the
+/// exact geometry of the C-space's collision bodies (both links, or the tip) with its margin,
+/// and in no joint box. Its grid cell does not matter: a configuration 0.5 mm from an obstacle
+/// is a valid start, goal or waypoint.
 pub(crate) fn check_config(cspace: &CSpace, end: End, q: JointPos) -> Result<(), NoPath> {
     let lim = cspace.limits();
     for joint in 0..2 {
@@ -137,12 +151,9 @@ pub(crate) fn check_config(cspace: &CSpace, end: End, q: JointPos) -> Result<(),
             return Err(NoPath::BeyondLimits { end, q, joint, lo, hi });
         }
     }
-    let contacts = contacts(cspace, q);
+    let contacts = cspace.contacts_exact(q);
     if !contacts.is_empty() {
         return Err(NoPath::InCollision { end, q, contacts });
-    }
-    if !cspace.is_free(q) {
-        return Err(NoPath::BlockedCell { end, q, nearest: nearest(cspace, q) });
     }
     Ok(())
 }
@@ -164,29 +175,28 @@ pub(crate) fn check_path(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), 
     check_segments(cspace, waypoints)
 }
 
-/// Checks every segment of a path whose waypoints are free.
+/// Checks every segment of a path whose waypoints are free, by the exact continuous check
+/// ([`CSpace::segment_free_exact`]), whatever the grid says: what the planner returns is
+/// collision-free everywhere in both `certified` modes.
 pub(crate) fn check_segments(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), NoPath> {
     for (index, w) in waypoints.windows(2).enumerate() {
-        if !cspace.segment_free(w[0], w[1]) {
-            return Err(blocked_segment(cspace, index, w[0], w[1]));
+        if let Some(stop) = cspace.segment_contact_exact(w[0], w[1]) {
+            return Err(blocked_segment(cspace, index, w[0], w[1], stop));
         }
     }
     Ok(())
 }
 
-/// Finds where a segment the grid rejects is blocked and what is there: the first sample (steps
-/// of at most Δ/8) that collides by the exact geometry, else the first in a blocked cell.
-fn blocked_segment(cspace: &CSpace, index: usize, from: JointPos, to: JointPos) -> NoPath {
-    let d = to - from;
-    let span = d.q1.abs().max(d.q2.abs());
-    let steps = ((span / (cspace.resolution_rad() / 8.0)).ceil() as usize).max(1);
-    let samples = || (0..=steps).map(|s| interpolate(from, to, s as f64 / steps as f64));
-    if let Some((at, contacts)) = samples().map(|q| (q, contacts(cspace, q))).find(|(_, c)| !c.is_empty()) {
-        return NoPath::SegmentBlocked { index, from, to, at, contacts, nearest: None };
-    }
-    // only within the grid's safety bound, or only a corner of a blocked cell is touched
-    let at = samples().find(|&q| !cspace.is_free(q)).unwrap_or_else(|| interpolate(from, to, 0.5));
-    NoPath::SegmentBlocked { index, from, to, at, contacts: Vec::new(), nearest: nearest(cspace, at) }
+/// The reason for a segment the exact check stops on: where and what.
+fn blocked_segment(
+    cspace: &CSpace,
+    index: usize,
+    from: JointPos,
+    to: JointPos,
+    stop: SegmentContact,
+) -> NoPath {
+    let nearest = if stop.contacts.is_empty() { nearest(cspace, stop.at) } else { None };
+    NoPath::SegmentBlocked { index, from, to, at: stop.at, contacts: stop.contacts, nearest }
 }
 
 /// The cost of one straight segment.

@@ -19,12 +19,18 @@ use rand::Rng;
 use twolink_cspace::CSpace;
 use twolink_kin::{Arm, JointPos};
 
-use crate::grid::{finish, grid_path, plan_grid};
+use crate::grid::{finish, grid_route, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
-use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, path_cost, segment_cost};
+use crate::path::{
+    COINCIDE_RAD, PathPlan, Source, check_config, grid_certifies, path_cost, segment_cost, segment_ok,
+};
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
 use crate::spec::{Cost, Fallback, Method, SearchParams};
+
+/// The most roadmap edges banned for failing the exact check (grids that do not certify their
+/// cells) before the search gives up.
+const MAX_EDGE_REPAIRS: usize = 64;
 
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.
@@ -42,6 +48,8 @@ struct Attached<'a> {
     start_links: usize,
     goal_links: usize,
     k: usize,
+    /// Edges `(u, v)` (both directions, sorted) the exact check refused: skipped by the search.
+    banned: Vec<(usize, usize)>,
 }
 
 impl Attached<'_> {
@@ -64,7 +72,9 @@ impl Attached<'_> {
     fn for_each_edge(&self, u: usize, mut f: impl FnMut(usize, f64)) {
         if u < self.rm.nodes.len() {
             for &(v, len) in self.rm.neighbors(u as u32) {
-                f(v as usize, len);
+                if self.banned.is_empty() || self.banned.binary_search(&(u, v as usize)).is_err() {
+                    f(v as usize, len);
+                }
             }
         }
         if self.has_link[u] {
@@ -105,7 +115,7 @@ impl Roadmap {
     /// let (a, b) = (JointPos::new(-1.5, 0.0), JointPos::new(1.5, 0.0));
     /// let p = rm.query(&cs, a, b, &SearchParams::default(), &mut rng).unwrap();
     /// assert_eq!((p.waypoints[0], *p.waypoints.last().unwrap()), (a, b));
-    /// assert!(p.waypoints.windows(2).all(|w| cs.segment_free(w[0], w[1])));
+    /// assert!(p.waypoints.windows(2).all(|w| cs.segment_free_exact(w[0], w[1])));
     /// let walk = SearchParams { method: Method::RandomWalk, ..Default::default() };
     /// let w = rm.query(&cs, a, b, &walk, &mut rng).unwrap();
     /// assert!(w.joint_length_rad >= p.joint_length_rad - 1e-9 || w.raw.len() > 0);
@@ -134,11 +144,34 @@ impl Roadmap {
             let source = if params.method == Method::RandomWalk { Source::RandomWalk } else { Source::Astar };
             return finish(cspace, self.metric(), arm, vec![start], params, source);
         }
-        let g = self.attach(cspace, start, goal);
-        let found = match params.method {
-            Method::RandomWalk => self.walk(&g, arm, params, rng).map(|p| (p, Source::RandomWalk)),
-            _ => self.astar(&g, arm, params.cost).map(|(p, _)| (p, Source::Astar)),
-        };
+        let mut g = self.attach(cspace, start, goal);
+        // a grid that does not certify its cells may have roadmap edges that collide between
+        // their samples: each found path's edges are checked exactly, a refused edge is banned
+        // and the search runs again
+        let mut found = None;
+        for _ in 0..=MAX_EDGE_REPAIRS {
+            let nodes = match params.method {
+                Method::RandomWalk => self.walk(&g, arm, params, rng).map(|p| (p, Source::RandomWalk)),
+                _ => self.astar(&g, arm, params.cost).map(|(p, _)| (p, Source::Astar)),
+            };
+            let Some((nodes, source)) = nodes else { break };
+            let bad = if grid_certifies(cspace) {
+                None
+            } else {
+                nodes.windows(2).find(|w| !cspace.segment_free_exact(g.pos(w[0]), g.pos(w[1])))
+            };
+            match bad {
+                None => {
+                    found = Some((nodes, source));
+                    break;
+                }
+                Some(w) => {
+                    g.banned.push((w[0], w[1]));
+                    g.banned.push((w[1], w[0]));
+                    g.banned.sort_unstable();
+                }
+            }
+        }
         match found {
             Some((nodes, source)) => {
                 let raw: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
@@ -173,7 +206,7 @@ impl Roadmap {
             let mut count = 0;
             for &(_, v) in &found {
                 let p = self.nodes[v as usize];
-                if cspace.segment_free(q, p) {
+                if segment_ok(cspace, q, p) {
                     add(links, idx, v as usize, self.metric().distance(q, p));
                     count += 1;
                 }
@@ -182,7 +215,7 @@ impl Roadmap {
         };
         let start_links = if s_node.is_some() { 1 } else { attach_one(&mut links, start_idx, start) };
         let goal_links = if g_node.is_some() { 1 } else { attach_one(&mut links, goal_idx, goal) };
-        if start_idx != goal_idx && cspace.segment_free(start, goal) {
+        if start_idx != goal_idx && segment_ok(cspace, start, goal) {
             add(&mut links, start_idx, goal_idx, self.metric().distance(start, goal));
         }
         links.sort_unstable_by_key(|l| (l.0, l.1));
@@ -202,6 +235,7 @@ impl Roadmap {
             start_links,
             goal_links,
             k,
+            banned: Vec::new(),
         }
     }
 
@@ -252,8 +286,10 @@ impl Roadmap {
     /// Why the search failed (see the module doc).
     fn diagnose(&self, cspace: &CSpace, g: &Attached<'_>, arm: &Arm, params: &SearchParams) -> NoPath {
         let metric = self.metric();
-        let Some((_, grid_cost)) = grid_path(cspace, metric, params.cost, g.start_q, g.goal_q) else {
-            return NoPath::Separated { resolution_rad: cspace.resolution_rad() };
+        let grid_cost = match grid_route(cspace, metric, params.cost, g.start_q, g.goal_q) {
+            Ok(Some((_, c))) => c,
+            Ok(None) => return NoPath::separated(cspace),
+            Err(e) => return e,
         };
         if params.method == Method::RandomWalk
             && let Some((nodes, _)) = self.astar(g, arm, params.cost)

@@ -326,17 +326,9 @@ impl Roadmap {
     }
 }
 
-/// The cells per joint whose centres lie inside the joint limits, `[m1, m2]`: the grid's last
-/// cell centre passes the upper limit when the resolution does not divide the span (e.g. 118
-/// cells at 3° over ±175°, the last centred at 176°). Roadmap nodes keep to centres inside the
-/// limits; the grid planner uses the other cells at their centres clamped to the limits.
+/// The cells per joint whose centres lie inside the joint limits ([`CSpace::usable_cells`]).
 pub(crate) fn usable_cells(cspace: &CSpace) -> [usize; 2] {
-    let [n1, n2] = cspace.shape();
-    let hi = cspace.limits().hi;
-    let count = |n: usize, at: &dyn Fn(usize) -> f64, hi: f64| {
-        (0..n).rev().find(|&i| at(i) <= hi).map_or(0, |i| i + 1)
-    };
-    [count(n1, &|i| cspace.center(i, 0).q1, hi.q1), count(n2, &|j| cspace.center(0, j).q2, hi.q2)]
+    cspace.usable_cells()
 }
 
 /// Number of connected components and the size of the largest (union–find).

@@ -1,4 +1,8 @@
-//! Path shortening, deterministic, every new segment checked by [`CSpace::segment_free`]:
+//! Path shortening, deterministic, every new segment checked by the planner's segment test
+//! (`path::segment_ok`: the certified grid where it proves a segment free, else the exact
+//! continuous check, so a shortened path may run through the band the certified grid blocks).
+//! On a certified grid the steps below first run with the grid's check alone (a few word reads
+//! per segment), then again with the exact test on the much shorter result:
 //!
 //! 1. **Greedy farthest visible.** From waypoint `i`, the farthest later waypoint `j` whose
 //!    straight segment from `i` is free and costs no more than the sub-path `i..j` replaces that
@@ -8,10 +12,14 @@
 //!    `a–a'`, `b'–b`, checked again) and `a, a', b', b` is cheaper than `a, v, b`, the corner `v`
 //!    becomes the two points `a', b'`. Two passes, then step 1 again.
 //!
-//! The result never costs more than the input (each accepted change lowers the cost).
+//! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
+//! drops by more than 0.1 %, at most four times. The result never costs more than the input
+//! (each accepted change lowers the cost).
 
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
+
+use crate::path::{grid_certifies, segment_ok};
 
 /// Relative slack when comparing costs (quadrature noise of the tip length).
 const SLACK: f64 = 1e-12;
@@ -23,19 +31,51 @@ pub(crate) fn shortcut(
     path: &[JointPos],
     cost: impl Fn(JointPos, JointPos) -> f64,
 ) -> Vec<JointPos> {
-    let mut p = farthest_visible(cspace, path, &cost);
+    let total = |p: &[JointPos]| p.windows(2).map(|w| cost(w[0], w[1])).sum::<f64>();
+    let mut p = path.to_vec();
+    if grid_certifies(cspace) {
+        let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
+        p = round(&p, &grid, &cost, &CUTS[..4]);
+    }
+    let exact = |a: JointPos, b: JointPos| segment_ok(cspace, a, b);
+    let mut c = total(&p);
+    for _ in 0..4 {
+        let next = round(&p, &exact, &cost, &CUTS);
+        let cn = total(&next);
+        if cn < c * (1.0 - SLACK) {
+            p = next;
+        }
+        if cn >= c * (1.0 - 1e-3) {
+            break;
+        }
+        c = cn;
+    }
+    p
+}
+
+/// The cut fractions of step 2.
+const CUTS: [f64; 6] = [0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625];
+
+/// Step 1, two passes of step 2, step 1 again, with the segment test `free`.
+fn round(
+    path: &[JointPos],
+    free: &impl Fn(JointPos, JointPos) -> bool,
+    cost: &impl Fn(JointPos, JointPos) -> f64,
+    cuts: &[f64],
+) -> Vec<JointPos> {
+    let mut p = farthest_visible(free, path, cost);
     for _ in 0..2 {
         let before = p.len();
-        p = cut_corners(cspace, &p, &cost);
+        p = cut_corners(free, &p, cost, cuts);
         if p.len() == before {
             break;
         }
     }
-    farthest_visible(cspace, &p, &cost)
+    farthest_visible(free, &p, cost)
 }
 
 fn farthest_visible(
-    cspace: &CSpace,
+    free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
     cost: &impl Fn(JointPos, JointPos) -> f64,
 ) -> Vec<JointPos> {
@@ -55,7 +95,7 @@ fn farthest_visible(
         let mut j = n - 1;
         while j > i + 1 {
             let sub = prefix[j] - prefix[i];
-            if cost(path[i], path[j]) <= sub * (1.0 + SLACK) && cspace.segment_free(path[i], path[j]) {
+            if cost(path[i], path[j]) <= sub * (1.0 + SLACK) && free(path[i], path[j]) {
                 break;
             }
             j -= 1;
@@ -67,9 +107,10 @@ fn farthest_visible(
 }
 
 fn cut_corners(
-    cspace: &CSpace,
+    free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
     cost: &impl Fn(JointPos, JointPos) -> f64,
+    cuts: &[f64],
 ) -> Vec<JointPos> {
     if path.len() <= 2 {
         return path.to_vec();
@@ -81,14 +122,10 @@ fn cut_corners(
         let (v, b) = (path[k], path[k + 1]);
         let old = cost(a, v) + cost(v, b);
         let mut cut = None;
-        for t in [0.5, 0.25, 0.125, 0.0625] {
+        for &t in cuts {
             let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
             let new = cost(a, a2) + cost(a2, b2) + cost(b2, b);
-            if new < old * (1.0 - SLACK)
-                && cspace.segment_free(a2, b2)
-                && cspace.segment_free(a, a2)
-                && cspace.segment_free(b2, b)
-            {
+            if new < old * (1.0 - SLACK) && free(a2, b2) && free(a, a2) && free(b2, b) {
                 cut = Some((a2, b2));
                 break;
             }

@@ -249,12 +249,12 @@ impl Cost {
 #[serde(rename_all = "kebab-case")]
 pub enum Fallback {
     /// Say why ([`crate::NoPath::TooSparse`], [`crate::NoPath::WalkFailed`] or
-    /// [`crate::NoPath::Separated`]): the thesis' behaviour, and the default.
-    #[default]
+    /// [`crate::NoPath::Separated`]): the thesis' behaviour.
     None,
     /// Answer with the grid planner ([`crate::plan_grid`], source `grid`) when the C-space grid
     /// has a path; a narrow passage the roadmap missed then costs one grid search instead of a
-    /// failure. "No path exists" is still said when the grid has none.
+    /// failure. "No path exists" is still said when the grid has none. The default.
+    #[default]
     Grid,
 }
 
@@ -285,8 +285,8 @@ pub struct SearchSpec {
     pub walk_steps: usize,
     /// Random walk: edges drawn at random at each step, the best of which is taken (default 3).
     pub walk_edges: usize,
-    /// When the roadmap search finds nothing: `"none"` (default: say why) or `"grid"` (answer
-    /// with the grid planner when the grid has a path).
+    /// When the roadmap search finds nothing: `"grid"` (default: answer with the grid planner
+    /// when the grid has a path) or `"none"` (say why).
     pub fallback: Fallback,
 }
 
@@ -341,7 +341,8 @@ pub struct SearchParams {
     pub walk_steps: usize,
     /// Random walk: edges drawn per step (default 3).
     pub walk_edges: usize,
-    /// When the roadmap search finds nothing (default [`Fallback::None`]: say why).
+    /// When the roadmap search finds nothing (default [`Fallback::Grid`]; [`Fallback::None`]
+    /// says why).
     pub fallback: Fallback,
 }
 
@@ -354,7 +355,7 @@ impl Default for SearchParams {
             walks: 20,
             walk_steps: 1000,
             walk_edges: 3,
-            fallback: Fallback::None,
+            fallback: Fallback::Grid,
         }
     }
 }

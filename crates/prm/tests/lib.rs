@@ -37,17 +37,18 @@ fn roadmap(cs: &CSpace, nodes: usize, seed: u64) -> Roadmap {
     Roadmap::build(cs, &p, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap()
 }
 
+/// A search in the thesis' "say why" mode (`fallback = "none"`, no longer the default).
 fn search(method: Method, shortcut: bool) -> SearchParams {
-    SearchParams { method, shortcut, ..Default::default() }
+    SearchParams { method, shortcut, fallback: Fallback::None, ..Default::default() }
 }
 
-/// Every segment accepted by the segment check, and every 0.1° along it collision-free by the
-/// exact geometry.
+/// Every segment accepted by the exact continuous check, and every 0.1° along it collision-free
+/// by the exact point check.
 fn assert_collision_free(cs: &CSpace, path: &[JointPos]) {
     let step = 0.1f64.to_radians();
     let margin = cs.params().margin_m;
     for w in path.windows(2) {
-        assert!(cs.segment_free(w[0], w[1]), "segment {} → {} rejected", w[0], w[1]);
+        assert!(cs.segment_free_exact(w[0], w[1]), "segment {} → {} rejected", w[0], w[1]);
         let d = w[1] - w[0];
         let n = ((d.q1.abs().max(d.q2.abs())) / step).ceil().max(1.0) as usize;
         for k in 0..=n {
@@ -362,17 +363,20 @@ fn start_and_goal_checks_say_what_collides() {
     assert!(matches!(e, NoPath::BeyondLimits { end: End::Goal, joint: 0, .. }), "{e}");
     let e = rm.query(&cs, JointPos::new(f64::NAN, 0.0), JointPos::new(1.0, 0.0), &p, &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::BeyondLimits { end: End::Start, .. }), "{e}");
-    // exactly free but within the certified bound: a blocked cell, with the nearest obstacle
+    // exactly free but within the certified bound (its cell is blocked): a valid start now,
+    // joined to the roadmap along exactly free segments
+    // (0.5–6 mm from the bottle)
     let near = (0..2000)
         .map(|k| JointPos::new(-0.3 + k as f64 * 3e-4, 0.0))
-        .find(|&q| !cs.is_free(q) && cs.explain(q).is_empty())
+        .find(|&q| (0.0005..0.006).contains(&cs.checker().clearance(q)))
         .unwrap();
-    let e = rm.query(&cs, near, JointPos::new(2.0, 1.0), &p, &mut rng).unwrap_err();
-    assert!(matches!(e, NoPath::BlockedCell { end: End::Start, .. }), "{e}");
-    assert!(
-        e.to_string().contains(r#"from obstacles[0] (circle "bottle"), inside the grid's safety bound"#),
-        "{e}"
-    );
+    assert!(!cs.is_free(near) && cs.explain(near).is_empty());
+    for method in [Method::Astar, Method::RandomWalk, Method::Grid] {
+        let path =
+            rm.query(&cs, near, JointPos::new(2.0, 1.0), &SearchParams { method, ..p }, &mut rng).unwrap();
+        assert_eq!(ends(&path), (near, JointPos::new(2.0, 1.0)));
+        assert_collision_free(&cs, &path.waypoints);
+    }
 }
 
 #[test]
@@ -415,16 +419,15 @@ fn start_equal_to_goal_on_the_edge_of_a_blocked_cell_is_its_own_path() {
     }
     let p = plan_grid(&cs, rm.metric(), q, q, &search(Method::Grid, false)).unwrap();
     assert_eq!((p.waypoints, p.source), (vec![q], Source::Grid));
-    // any other goal: it cannot leave, and every method says so
+    // any other goal: the grid's supercover cannot leave it, but the exact check can (it lies
+    // outside the box, on the edge of a blocked cell): every method finds a path
     let goal = JointPos::new(1.0, 1.0);
-    assert!(matches!(
-        plan_grid(&cs, rm.metric(), q, goal, &SearchParams::default()),
-        Err(NoPath::Separated { .. })
-    ));
-    assert!(matches!(
-        rm.query(&cs, q, goal, &SearchParams::default(), &mut rng),
-        Err(NoPath::Separated { .. })
-    ));
+    let p = plan_grid(&cs, rm.metric(), q, goal, &SearchParams::default()).unwrap();
+    assert_eq!(ends(&p), (q, goal));
+    assert_collision_free(&cs, &p.waypoints);
+    let p = rm.query(&cs, q, goal, &SearchParams::default(), &mut rng).unwrap();
+    assert_eq!(ends(&p), (q, goal));
+    assert_collision_free(&cs, &p.waypoints);
 }
 
 /// Found by fuzzing (`fuzz/fuzz_targets/pipeline.rs`): at 9.73° the last row and column of cells
@@ -493,7 +496,7 @@ fn a_too_sparse_roadmap_gets_its_own_reason() {
         .find(|rm| rm.nodes().iter().all(|&n| !pocket.segment_free(s, n)))
         .unwrap();
     assert!(!pocket.segment_free(s, g));
-    let e = rm.query(&pocket, s, g, &SearchParams::default(), &mut rng).unwrap_err();
+    let e = rm.query(&pocket, s, g, &search(Method::Astar, true), &mut rng).unwrap_err();
     assert!(matches!(e, NoPath::TooSparse { detail: Sparse::StartNotAttached { k: 3 }, .. }), "{e}");
     assert!(e.to_string().contains("the start sees none of its 3 nearest roadmap nodes"), "{e}");
 }
@@ -541,7 +544,7 @@ fn a_failed_walk_says_astar_would_succeed() {
     let cs = cspace(&arm, &[jbox([-0.5, -2.0], [0.5, 2.0])], 2.0);
     let rm = roadmap(&cs, 300, 1);
     let (a, b) = (JointPos::new(-1.5, 0.0), JointPos::new(1.5, 0.0));
-    let p = SearchParams { method: Method::RandomWalk, walks: 1, walk_steps: 1, ..Default::default() };
+    let p = SearchParams { walks: 1, walk_steps: 1, ..search(Method::RandomWalk, true) };
     let e = rm.query(&cs, a, b, &p, &mut ChaCha8Rng::seed_from_u64(1)).unwrap_err();
     let NoPath::WalkFailed { walks: 1, steps: 1, astar } = &e else { panic!("{e}") };
     let best = rm.query(&cs, a, b, &search(Method::Astar, false), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
@@ -621,15 +624,20 @@ fn shortcut_paths_are_close_to_the_grid_optimum() {
             }
             let Ok(grid) = plan_grid(&cs, rm.metric(), a, b, &search(Method::Grid, false)) else { continue };
             let Ok(p) = rm.query(&cs, a, b, &SearchParams::default(), &mut rng) else { continue };
+            assert!(p.joint_length_rad >= rm.metric().distance(a, b) - 1e-12);
+            assert_collision_free(&cs, &p.waypoints);
             ratios.push(p.joint_length_rad / grid.joint_length_rad);
             done += 1;
         }
     }
     let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
     eprintln!("shortcut A* / grid optimum at 2°: mean {mean:.4} over {} queries: {ratios:.3?}", ratios.len());
-    // an 8-connected grid path is at most 8.2 % longer than a straight one through its cells
-    assert!(ratios.iter().all(|&r| r > 0.9), "{ratios:?}");
-    assert!(mean < 1.1, "{mean}");
+    // exact shortcutting may leave the certified grid's cells (into the band along the
+    // obstacles), so a path can be much shorter than the grid optimum; never longer by more than
+    // the roadmap's detours allow, and never shorter than the straight segment (checked in the
+    // loop)
+    assert!(ratios.iter().all(|&r| r > 0.5 && r <= 1.1), "{ratios:?}");
+    assert!(mean < 1.0, "{mean}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -874,7 +882,7 @@ fn tip_mode_checks_the_tip_only() {
         let p = rm.query(&cs, a, b, &search(method, true), &mut rng).unwrap();
         let step = 0.1f64.to_radians();
         for w in p.waypoints.windows(2) {
-            assert!(cs.segment_free(w[0], w[1]));
+            assert!(cs.segment_free_exact(w[0], w[1]));
             let d = w[1] - w[0];
             let n = ((d.q1.abs().max(d.q2.abs())) / step).ceil().max(1.0) as usize;
             for k in 0..=n {
@@ -882,10 +890,12 @@ fn tip_mode_checks_the_tip_only() {
             }
         }
     }
-    // the tip on the bottle: a blocked cell, no link contacts claimed
+    // the tip on the bottle: in collision, the tip (no link contacts claimed)
     let on = arm.ik_closest(twolink_kin::Point2::new(0.3, 0.0), JointPos::new(0.0, 2.0)).unwrap();
     let e = rm.query(&cs, on, b, &SearchParams::default(), &mut rng).unwrap_err();
-    assert!(matches!(e, NoPath::BlockedCell { end: End::Start, nearest: None, .. }), "{e}");
+    let NoPath::InCollision { end: End::Start, contacts, .. } = &e else { panic!("{e}") };
+    assert_eq!((contacts.len(), contacts[0].part, contacts[0].obstacle), (1, Part::Tip, 0));
+    assert!(e.to_string().ends_with(r#"the tip hits obstacles[0] (circle "bottle")"#), "{e}");
 }
 
 #[test]

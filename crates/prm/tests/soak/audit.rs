@@ -5,16 +5,19 @@
 //! A* falling back to the grid planner ([`Fallback::Grid`]), and with the grid planner, and checks:
 //! - every returned path starts and ends at the query's ends (within the 1e-9 rad at which the
 //!   planner takes two configurations for one), every segment of it (and of the path before
-//!   shortcutting) passes [`CSpace::segment_free`], and, on a certified C-space, every
-//!   configuration along it at steps of at most `dense_step_rad` is free by the exact geometry
-//!   ([`twolink_cspace::Checker`], with the margin; the tip alone in `tip` mode);
+//!   shortcutting) passes the exact continuous check [`CSpace::segment_free_exact`], and, in
+//!   both `certified` modes, every configuration along it at steps of at most `dense_step_rad`
+//!   is free by the exact point geometry ([`twolink_cspace::Checker`], with the margin; the tip
+//!   alone in `tip` and `tip-ik` mode): the independent reference;
 //! - shortcutting never lengthens a path, and A* on the roadmap is never longer than the random
 //!   walk on the same roadmap (both before shortcutting);
-//! - each "no path" reason is true: beyond the limits, in collision by the exact geometry, in a
-//!   blocked cell; "no path exists" only where the grid planner ([`plan_grid`]) finds none, "too
-//!   sparse" and "walk failed" only where it finds one; with the grid fallback, a path exactly
-//!   where the grid planner finds one; and the grid planner's yes/no agrees with an independent
-//!   breadth-first search over the free cells.
+//! - each "no path" reason is true: beyond the limits, in collision by the exact geometry (a
+//!   configuration that is exactly free is never refused, whatever its cell); "no path exists"
+//!   only where the grid planner ([`plan_grid`]) finds none, "too sparse" and "walk failed" only
+//!   where it finds one; with the grid fallback, a path exactly where the grid planner finds
+//!   one; on a certified grid, the grid planner's yes/no agrees with an independent
+//!   breadth-first search over the free cells, entered from the ends along exactly free
+//!   segments; "the repairs gave up" only on a grid that does not certify its cells.
 //!
 //! A failed check is a *violation*: counted in the [`Tally`] with a description (the soak test
 //! fails at the end if there is any; the fuzz target panics at once).
@@ -27,7 +30,7 @@ use std::fmt;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use twolink_cspace::{CSpace, CollisionMode, Obstacles};
+use twolink_cspace::{BAND_CLEARANCE_M, CSpace, CollisionMode, EXACT_EPS_M, Obstacles};
 use twolink_kin::{JointMetric, JointPos, interpolate};
 use twolink_prm::{Cost, Fallback, Method, NoPath, PathPlan, Roadmap, SearchParams, Source, plan_grid};
 
@@ -50,8 +53,12 @@ pub enum Class {
     BeyondLimits,
     /// Start or goal in collision by the exact geometry.
     InCollision,
-    /// Start or goal free but in a blocked cell (within the certified bound).
+    /// Start or goal free but in a blocked cell (no longer said: such ends are planned from).
     BlockedCell,
+    /// A centre-tested or `tip-ik` grid whose paths kept failing the exact check.
+    Unrepaired,
+    /// A roadmap path where the grid planner has none (an end joined through the band).
+    ThroughBand,
     /// No path exists at this resolution, and the grid planner agrees.
     Separated,
     /// The roadmap is too sparse (the grid planner has a path).
@@ -71,6 +78,8 @@ impl fmt::Display for Class {
             Class::BeyondLimits => "start or goal beyond the joint limits",
             Class::InCollision => "start or goal in collision (exact geometry)",
             Class::BlockedCell => "start or goal in a blocked cell (within the certified bound)",
+            Class::Unrepaired => "uncertified grid: paths kept failing the exact check",
+            Class::ThroughBand => "roadmap path where the grid has none (an end joined through the band)",
             Class::Separated => "no path exists, grid planner and flood fill agree",
             Class::TooSparse => "roadmap too sparse (the grid planner has a path)",
             Class::WalkFailed => "random walk failed (A* finds a path)",
@@ -93,7 +102,7 @@ pub struct Tally {
     pub paths_checked: u64,
     /// Configurations checked by the exact geometry along them.
     pub dense_checks: u64,
-    /// Paths on uncertified C-spaces, checked by the grid only.
+    /// Paths on uncertified C-spaces (checked exactly and densely like the others).
     pub grid_only_paths: u64,
     /// Returned paths that collide (must be 0).
     pub colliding: u64,
@@ -141,7 +150,7 @@ impl Tally {
         row(&"paths checked (returned and pre-shortcut)", self.paths_checked);
         row(&"configurations checked densely by the exact geometry", self.dense_checks);
         if self.grid_only_paths > 0 {
-            row(&"paths on uncertified grids (segment check only)", self.grid_only_paths);
+            row(&"of them on uncertified grids", self.grid_only_paths);
         }
         row(&"**colliding paths**", self.colliding);
         row(&"**disagreements**", self.disagreements);
@@ -181,7 +190,8 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
             check_path(&cs, &rm, s, p, (a, b), t, &format!("{label} (grid planner, shortcut off)"));
         }
         let ends_ok = matches!(reference, Ok(_) | Err(NoPath::Separated { .. }));
-        if ends_ok && reference.is_ok() != grid_connected(&cs, rm.metric(), a, b) {
+        let certifies = cs.params().certified && cs.params().collision != CollisionMode::TipIk;
+        if certifies && ends_ok && reference.is_ok() != grid_connected(&cs, rm.metric(), a, b) {
             let says = if reference.is_ok() { "a path" } else { "none" };
             t.violation(
                 false,
@@ -221,8 +231,15 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
                         t.violation(false, format!("{run}: the path's source is {:?}", p.source));
                     }
                     check_path(&cs, &rm, s, p, (a, b), t, &run);
-                    if reference.is_err() {
-                        t.violation(false, format!("{run}: a path, but the grid planner says {reference:?}"));
+                    // a roadmap path where the grid planner has none: allowed only when an end
+                    // joins the roadmap along an exact segment through the band of blocked cells
+                    // (the path is checked exactly above); never for the grid planner itself
+                    if let Err(r) = &reference
+                        && (method == Method::Grid || !matches!(r, NoPath::Separated { .. }))
+                    {
+                        t.violation(false, format!("{run}: a path, but the grid planner says {r:?}"));
+                    } else if reference.is_err() {
+                        t.add(Class::ThroughBand);
                     }
                     if !shortcut {
                         raw_cost[usize::from(method == Method::RandomWalk)] = Some(cost(s, &rm, &p.raw));
@@ -255,6 +272,7 @@ fn classify(e: &NoPath) -> Option<Class> {
         NoPath::BeyondLimits { .. } => Class::BeyondLimits,
         NoPath::InCollision { .. } => Class::InCollision,
         NoPath::BlockedCell { .. } => Class::BlockedCell,
+        NoPath::Unrepaired { .. } => Class::Unrepaired,
         NoPath::Separated { .. } => Class::Separated,
         NoPath::TooSparse { .. } => Class::TooSparse,
         NoPath::WalkFailed { .. } => Class::WalkFailed,
@@ -281,13 +299,18 @@ fn check_reason(
         NoPath::InCollision { q, .. } if is_free_exact(cs, *q) => {
             Some(format!("says {q} is in collision, but the exact geometry says it is free"))
         }
-        NoPath::BlockedCell { q, .. } if cs.is_free(*q) => {
-            Some(format!("says {q} is in a blocked cell, but the cell is free"))
+        NoPath::BlockedCell { q, .. } => {
+            Some(format!("says {q} is in a blocked cell: exactly free ends are never refused"))
         }
-        NoPath::BeyondLimits { .. }
-        | NoPath::InCollision { .. }
-        | NoPath::BlockedCell { .. }
-        | NoPath::Separated { .. } => same_as_reference(),
+        NoPath::Unrepaired { .. }
+            if cs.params().certified && cs.params().collision != CollisionMode::TipIk =>
+        {
+            Some("says the repairs gave up on a certified grid".to_string())
+        }
+        NoPath::Unrepaired { .. } => None,
+        NoPath::BeyondLimits { .. } | NoPath::InCollision { .. } | NoPath::Separated { .. } => {
+            same_as_reference()
+        }
         NoPath::TooSparse { .. } | NoPath::WalkFailed { .. } => match reference {
             Ok(_) => None,
             Err(r) => Some(format!("says {e:?} but the grid planner finds no path ({r:?})")),
@@ -339,7 +362,7 @@ fn check_path(
     t: &mut Tally,
     run: &str,
 ) {
-    let exact = cs.params().certified;
+    let uncertified = !cs.params().certified;
     // the ends exactly, or within the 1e-9 rad at which the planner takes two configurations
     // for one (a goal that close to the start or to a roadmap node is that configuration)
     let (first, last) = (p.waypoints.first(), p.waypoints.last());
@@ -350,31 +373,29 @@ fn check_path(
     }
     for (what, path) in [("path", &p.waypoints), ("pre-shortcut path", &p.raw)] {
         t.paths_checked += 1;
-        if !exact {
+        if uncertified {
             t.grid_only_paths += 1;
         }
         for (i, w) in path.windows(2).enumerate() {
-            if !cs.segment_free(w[0], w[1]) {
+            if !cs.segment_free_exact(w[0], w[1]) {
                 t.violation(
                     true,
-                    format!("{run}: {what} segment {i} {} → {} fails the segment check", w[0], w[1]),
+                    format!("{run}: {what} segment {i} {} → {} fails the exact segment check", w[0], w[1]),
                 );
                 return;
             }
-            if exact {
-                let (hit, checked) = dense_collision(cs, w[0], w[1], s.dense_step_rad);
-                t.dense_checks += checked;
-                if let Some(q) = hit {
-                    let c = cs.explain(q);
-                    t.violation(
-                        true,
-                        format!("{run}: {what} segment {i} {} → {} collides at {q}: {c:?}", w[0], w[1]),
-                    );
-                    return;
-                }
+            let (hit, checked) = dense_collision(cs, w[0], w[1], s.dense_step_rad);
+            t.dense_checks += checked;
+            if let Some(q) = hit {
+                let c = cs.explain(q);
+                t.violation(
+                    true,
+                    format!("{run}: {what} segment {i} {} → {} collides at {q}: {c:?}", w[0], w[1]),
+                );
+                return;
             }
         }
-        if path.len() == 1 && exact && !is_free_exact(cs, path[0]) {
+        if path.len() == 1 && !is_free_exact(cs, path[0]) {
             t.violation(true, format!("{run}: the single-waypoint {what} collides"));
         }
     }
@@ -384,30 +405,55 @@ fn check_path(
     }
 }
 
-/// Whether the 8-connected grid graph the grid planner searches joins `a` and `b`: a
-/// breadth-first search over the free cells, each at its centre clamped to the joint limits (the
-/// last row and column are centred beyond the upper limit when the step does not divide the
-/// span), a move allowed when [`CSpace::segment_free`] accepts the segment between the two
-/// points; `a` and `b` join the free cells around their own whose points they see, and each other
-/// when they see each other or coincide (within 1e-9 rad by `metric`). Written independently of
-/// the planner's A*.
+/// Whether the graph the grid planner searches joins `a` and `b`, by a breadth-first search
+/// written independently of the planner's A*: first over the free cells, each at its centre
+/// clamped to the joint limits (the last row and column are centred beyond the upper limit when
+/// the step does not divide the span), a move allowed when [`CSpace::segment_free`] accepts the
+/// segment between the two points; then, when that finds no path, again with the band: blocked
+/// cells whose point keeps [`BAND_CLEARANCE_M`] from the obstacles (the exact clearance, less
+/// the margin), where a move touching a band cell must keep that clearance along its segment
+/// ([`CSpace::segment_clear_exact`]). `a` and `b` join the nodes whose points they see along an
+/// exactly free segment ([`CSpace::segment_free_exact`]) in the nearest ring around their own
+/// cell (up to 8 rings out) that has any, and each other when they see each other or coincide
+/// (within 1e-9 rad by `metric`).
 pub fn grid_connected(cs: &CSpace, metric: &JointMetric, a: JointPos, b: JointPos) -> bool {
-    if metric.distance(a, b) <= 1e-9 || cs.segment_free(a, b) {
+    if metric.distance(a, b) <= 1e-9 || cs.segment_free_exact(a, b) {
         return true;
     }
+    bfs(cs, a, b, false) || bfs(cs, a, b, true)
+}
+
+fn bfs(cs: &CSpace, a: JointPos, b: JointPos, band: bool) -> bool {
     let [n1, n2] = cs.shape();
     let hi = cs.limits().hi;
     let point = |i: usize, j: usize| {
         let c = cs.center(i, j);
         JointPos::new(c.q1.min(hi.q1), c.q2.min(hi.q2))
     };
+    let is_band = |i: usize, j: usize| {
+        band && !cs.is_free_cell(i, j) && {
+            let p = point(i, j);
+            crate::scenario::exact_slack(cs, p) > BAND_CLEARANCE_M + EXACT_EPS_M
+        }
+    };
+    let node = |i: usize, j: usize| cs.is_free_cell(i, j) || is_band(i, j);
     let near = |i: usize, j: usize| {
         let rows = i.saturating_sub(1)..=(i + 1).min(n1 - 1);
         rows.flat_map(move |x| (j.saturating_sub(1)..=(j + 1).min(n2 - 1)).map(move |y| [x, y]))
     };
     let around = |q: JointPos| -> Vec<[usize; 2]> {
         let Some([i, j]) = cs.cell_of(q) else { return Vec::new() };
-        near(i, j).filter(|&[x, y]| cs.is_free_cell(x, y) && cs.segment_free(q, point(x, y))).collect()
+        for r in 1..=8usize {
+            let v: Vec<[usize; 2]> = (i.saturating_sub(r)..=(i + r).min(n1 - 1))
+                .flat_map(|x| (j.saturating_sub(r)..=(j + r).min(n2 - 1)).map(move |y| [x, y]))
+                .filter(|&[x, y]| x.abs_diff(i).max(y.abs_diff(j)) == r || (r == 1 && x == i && y == j))
+                .filter(|&[x, y]| node(x, y) && cs.segment_free_exact(q, point(x, y)))
+                .collect();
+            if !v.is_empty() {
+                return v;
+            }
+        }
+        Vec::new()
     };
     let mut seen = vec![false; n1 * n2];
     let mut queue = VecDeque::new();
@@ -418,7 +464,15 @@ pub fn grid_connected(cs: &CSpace, metric: &JointMetric, a: JointPos, b: JointPo
     while let Some([i, j]) = queue.pop_front() {
         let p = point(i, j);
         for [x, y] in near(i, j) {
-            if !seen[x * n2 + y] && cs.is_free_cell(x, y) && cs.segment_free(p, point(x, y)) {
+            if seen[x * n2 + y] || !node(x, y) {
+                continue;
+            }
+            let ok = if cs.is_free_cell(i, j) && cs.is_free_cell(x, y) {
+                cs.segment_free(p, point(x, y))
+            } else {
+                cs.segment_clear_exact(p, point(x, y), BAND_CLEARANCE_M)
+            };
+            if ok {
                 seen[x * n2 + y] = true;
                 queue.push_back([x, y]);
             }

@@ -9,8 +9,9 @@
 //! taught circles, joint boxes; placed anywhere from the base out past the reach), a coarse
 //! C-space (collision mode, certified cells, margin, link body), a roadmap (nodes, neighbours or
 //! PRM*, joint weights, draw bound, seed), search settings, and queries whose ends are drawn in
-//! a free cell (half of them, picked once the C-space is built: [`End::Free`]), uniformly over the
-//! limits, on cell centres, on cell boundaries, on the joint limits, at or next to the start, or
+//! a free cell (a third of them, picked once the C-space is built: [`End::Free`]), near contact
+//! (0.5–6 mm from an obstacle by the exact geometry, usually in a blocked cell:
+//! [`End::NearContact`]), uniformly over the limits, on cell centres, on cell boundaries, on the joint limits, at or next to the start, or
 //! beyond the limits.
 
 // Each user (the soak test, the fuzz target) uses a different part of this file.
@@ -64,7 +65,7 @@ impl Draw for ChaCha8Rng {
 pub struct Options {
     /// Grid step range, degrees.
     pub resolution_deg: [f64; 2],
-    /// Only certified `full-link` or `tip` C-spaces (every path can then be checked exactly).
+    /// Only certified `full-link` or `tip` C-spaces.
     pub certified_only: bool,
     /// The most obstacles.
     pub max_obstacles: usize,
@@ -80,12 +81,13 @@ pub struct Options {
 }
 
 impl Options {
-    /// The soak test's: certified grids of 2–6°, up to 6 obstacles, 400 nodes, 2 queries,
-    /// dense checks every 0.1°.
+    /// The soak test's: grids of 2–6° in every collision mode, certified or not (every returned
+    /// path is checked exactly in both), up to 6 obstacles, 400 nodes, 2 queries, dense checks
+    /// every 0.1°.
     pub fn soak() -> Options {
         Options {
             resolution_deg: [2.0, 6.0],
-            certified_only: true,
+            certified_only: false,
             max_obstacles: 6,
             max_nodes: 400,
             max_queries: 2,
@@ -290,6 +292,19 @@ pub enum End {
         /// Displacement from the centre, each in `[−1, 1]` half cells.
         offset: [f64; 2],
     },
+    /// Near contact: from the point of a free cell ([`End::Free`] with no offset) along the
+    /// joint-space direction `angle`, the configuration where the exact clearance (links or tip,
+    /// less the margin) first falls to `clearance_m` (0.5–6 mm), found by bisection towards the
+    /// first colliding sample (steps of half a cell, at most 40 cells out): exactly free, but
+    /// usually in a blocked cell. The free cell's point when nothing collides along the ray.
+    NearContact {
+        /// Which free cell, in `[0, 1]`.
+        pick: f64,
+        /// Direction in the joint plane, radians.
+        angle: f64,
+        /// Target clearance, metres.
+        clearance_m: f64,
+    },
     /// The query's start moved by `dq1` along joint 1 (clamped to the limits).
     NearStart {
         /// Radians.
@@ -325,12 +340,56 @@ impl End {
                 let c = cs.center(i, j) + JointPos::new(offset[0] * half, offset[1] * half);
                 JointPos::new(c.q1.clamp(lim.lo.q1, lim.hi.q1), c.q2.clamp(lim.lo.q2, lim.hi.q2))
             }
+            End::NearContact { pick, angle, clearance_m } => {
+                let from = End::Free { pick, offset: [0.0, 0.0] }.resolve(cs, None);
+                near_contact(cs, from, angle, clearance_m)
+            }
             End::NearStart { dq1 } => {
                 let s = start.unwrap_or(lim.lo);
                 JointPos::new((s.q1 + dq1).clamp(lim.lo.q1, lim.hi.q1), s.q2)
             }
         }
     }
+}
+
+/// The exact clearance at `q` less the margin (the links, or the tip in `tip`/`tip-ik` mode), or
+/// −1 inside a joint box or beyond the limits.
+pub fn exact_slack(cs: &CSpace, q: JointPos) -> f64 {
+    if !cs.limits().contains(q) || !cs.checker().contacts(q, -1.0).is_empty() {
+        return -1.0;
+    }
+    let c = match cs.params().collision {
+        CollisionMode::FullLink => cs.checker().clearance(q),
+        _ => cs.checker().tip_clearance(q),
+    };
+    c - cs.params().margin_m
+}
+
+/// See [`End::NearContact`].
+fn near_contact(cs: &CSpace, from: JointPos, angle: f64, clearance_m: f64) -> JointPos {
+    let step = 0.5 * cs.resolution_rad();
+    let dir = JointPos::new(step * angle.cos(), step * angle.sin());
+    if exact_slack(cs, from) <= clearance_m {
+        return from;
+    }
+    let mut lo = from;
+    for _ in 0..80 {
+        let hi = lo + dir;
+        if exact_slack(cs, hi) <= clearance_m {
+            let mut hi = hi;
+            for _ in 0..60 {
+                let mid = twolink_kin::interpolate(lo, hi, 0.5);
+                if exact_slack(cs, mid) > clearance_m {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        }
+        lo = hi;
+    }
+    from
 }
 
 /// A query end (see the module doc); `is_start`: the query's start (else its goal).
@@ -340,9 +399,14 @@ fn draw_end(d: &mut impl Draw, arm: &Arm, step: f64, is_start: bool) -> End {
     let mut q = [d.range(lo[0], hi[0]), d.range(lo[1], hi[1])];
     let cells = |j: usize| ((hi[j] - lo[j]) / step).floor();
     match d.below(20) {
-        0..=9 => {
+        0..=6 => {
             let pick = d.unit();
             return End::Free { pick, offset: [d.range(-1.0, 1.0), d.range(-1.0, 1.0)] };
+        }
+        7..=9 => {
+            let pick = d.unit();
+            let angle = d.range(-PI, PI);
+            return End::NearContact { pick, angle, clearance_m: d.range(0.0005, 0.006) };
         }
         10..=12 => {}
         13 => {
