@@ -24,6 +24,34 @@ const DETACH_ABOVE: usize = 64;
 
 impl CSpace {
     /// Answers `f` for each configuration of `q` ((2,) → bool, (n, 2) → bool array).
+    fn map_segments<'py>(
+        &self,
+        py: Python<'py>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+        f: fn(&CsCSpace, twolink_kin::JointPos, twolink_kin::JointPos) -> bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (qa, qb) = (pairs(a, "a")?, pairs(b, "b")?);
+        let n = qa.as_slice().len();
+        match (&qa, &qb) {
+            (Pairs::One(_), Pairs::One(_)) => {}
+            (Pairs::Many(_), Pairs::Many(v)) if v.len() == n => {}
+            _ => {
+                return Err(convert::value_error(
+                    "b",
+                    "the shape of a",
+                    format!("{} pairs for {n}", qb.as_slice().len()),
+                ));
+            }
+        }
+        let cs = &*self.inner;
+        let run = || {
+            Ok(qa.as_slice().iter().zip(qb.as_slice()).map(|(&x, &y)| f(cs, joint(x), joint(y))).collect())
+        };
+        let out = if n > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
+        convert::bools_out(py, &qa, out)
+    }
+
     fn map_bools<'py>(
         &self,
         py: Python<'py>,
@@ -128,30 +156,19 @@ impl CSpace {
         a: &Bound<'py, PyAny>,
         b: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (qa, qb) = (pairs(a, "a")?, pairs(b, "b")?);
-        let n = qa.as_slice().len();
-        match (&qa, &qb) {
-            (Pairs::One(_), Pairs::One(_)) => {}
-            (Pairs::Many(_), Pairs::Many(v)) if v.len() == n => {}
-            _ => {
-                return Err(convert::value_error(
-                    "b",
-                    "the shape of a",
-                    format!("{} pairs for {n}", qb.as_slice().len()),
-                ));
-            }
-        }
-        let cs = &*self.inner;
-        let run = || {
-            Ok(qa
-                .as_slice()
-                .iter()
-                .zip(qb.as_slice())
-                .map(|(&x, &y)| cs.segment_free(joint(x), joint(y)))
-                .collect())
-        };
-        let out = if n > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
-        convert::bools_out(py, &qa, out)
+        self.map_segments(py, a, b, |cs, x, y| cs.segment_free(x, y))
+    }
+
+    /// The exact continuous check, no grid: True only if every configuration of the segment is
+    /// collision-free with the margin (tolerance 1 µm; `twolink_cspace::CSpace::segment_free_exact`).
+    /// Shapes as `segment_free`.
+    fn segment_free_exact<'py>(
+        &self,
+        py: Python<'py>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.map_segments(py, a, b, |cs, x, y| cs.segment_free_exact(x, y))
     }
 
     /// Which link hits which obstacle at `q` (exact geometry, with the margin), one sentence

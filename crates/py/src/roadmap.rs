@@ -183,11 +183,12 @@ impl Roadmap {
 
     /// Plans a path from `start` to `goal` on the roadmap's C-space: `method` `"astar"` (optimal on the roadmap for the
     /// cost), `"random-walk"` (the thesis' search, drawing from `seed`) or `"grid"` (the grid
-    /// planner); `cost` `"joint"` or `"tip"`; shortcut the result; `fallback="grid"` answers with
-    /// the grid planner when the roadmap search finds nothing but the grid has a path. Raises `NoPathError` (or
+    /// planner); `cost` `"joint"` or `"tip"`; shortcut the result; `fallback="grid"` (the default,
+    /// as in a scene's `[search]`) answers with the grid planner when the roadmap search finds
+    /// nothing but the grid has a path, `"none"` says why. Raises `NoPathError` (or
     /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
     /// is released meanwhile.
-    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, fallback = "none",
+    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, fallback = "grid",
                         seed = None, walks = None, walk_steps = None, walk_edges = None))]
     #[allow(clippy::too_many_arguments)]
     fn query(

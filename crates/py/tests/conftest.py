@@ -138,17 +138,17 @@ def quintic(q0: float, qf: float, duration: float, t: np.ndarray):
 
 # ---------------------------------------------------------------- paths
 def assert_path_free(cs: twolink.CSpace, waypoints: np.ndarray, start=None, goal=None) -> None:
-    """Every segment accepted by the grid's supercover check, and every point sampled densely
-    (steps of at most Δ/4) free by the exact checker (the certified grid's promise)."""
+    """Every waypoint exactly free, every segment accepted by the exact continuous check, and
+    every point sampled densely (steps of at most Δ/4) free by the exact checker."""
     w = np.asarray(waypoints)
     assert w.ndim == 2 and w.shape[1] == 2 and len(w) >= 1
     if start is not None:
         np.testing.assert_array_equal(w[0], start)
     if goal is not None:
         np.testing.assert_array_equal(w[-1], goal)
-    assert np.all(cs.is_free(w))
+    assert np.all(cs.is_free_exact(w))
     if len(w) > 1:
-        assert np.all(cs.segment_free(w[:-1], w[1:]))
+        assert np.all(cs.segment_free_exact(w[:-1], w[1:]))
     step = cs.resolution_rad / 4
     for a, b in zip(w[:-1], w[1:]):
         n = max(2, int(np.ceil(np.abs(b - a).max() / step)) + 1)

@@ -94,11 +94,11 @@ def test_random_queries_are_free_or_say_why(clutter_cs, clutter_rm):
         try:
             p = clutter_rm.query(a, b)
         except twolink.CollisionError as e:
-            assert not (cs.is_free(a) and cs.is_free(b)), e.reason
-            assert "collision" in e.reason or "blocked cell" in e.reason
+            assert not (cs.is_free_exact(a) and cs.is_free_exact(b)), e.reason
+            assert "collision" in e.reason
             continue
         except twolink.NoPathError as e:
-            assert cs.is_free(a) and cs.is_free(b)
+            assert cs.is_free_exact(a) and cs.is_free_exact(b)
             assert e.reason
             continue
         found += 1
@@ -130,7 +130,7 @@ def test_grid_planner_and_no_path():
     # a roadmap too sparse for the gap says so; with the grid fallback it answers the grid's path
     sparse = twolink.Roadmap.build(gap, nodes=10, seed=1)
     with pytest.raises(twolink.NoPathError, match="too sparse"):
-        sparse.query([-1.0, 0.0], [1.0, 0.0])
+        sparse.query([-1.0, 0.0], [1.0, 0.0], fallback="none")
     fb = sparse.query([-1.0, 0.0], [1.0, 0.0], fallback="grid")
     assert fb.source == "grid"
     np.testing.assert_array_equal(fb.waypoints, short.waypoints)
