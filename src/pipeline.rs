@@ -145,7 +145,7 @@ fn goal_in_collision(p: Point2, solutions: &[(JointPos, Option<Contact>)]) -> St
         .iter()
         .map(|(g, contact)| match contact {
             Some(c) => format!("at {} {c}", describe_config(*g)),
-            None => format!("{} is too close to an obstacle for a certified cell", describe_config(*g)),
+            None => format!("{} is beyond the joint limits", describe_config(*g)),
         })
         .collect();
     format!(
@@ -386,11 +386,12 @@ fn resolve_xy(
     let best = valid
         .iter()
         .copied()
-        .filter(|g| cspace.is_free(*g))
+        // judged exactly, as the planner judges a goal (its grid cell does not matter)
+        .filter(|g| cspace.is_free_exact(*g))
         .min_by(|a, b| metric.distance(start, *a).total_cmp(&metric.distance(start, *b)));
     best.ok_or_else(|| Unsolved::GoalInCollision {
         point,
-        solutions: valid.iter().map(|g| (*g, cspace.explain(*g).into_iter().next())).collect(),
+        solutions: valid.iter().map(|g| (*g, cspace.contacts_exact(*g).into_iter().next())).collect(),
     })
 }
 
