@@ -1,7 +1,9 @@
 //! Roadmap build and queries on the committed bench scene `scenes/clutter.toml` (the `sim` arm,
 //! 10 circles + 5 rotated rectangles, C-space at 1°, 351 × 351): the roadmap build (1000 nodes,
 //! K = 15, thesis semantics), an A* + shortcut query, a random-walk query (+ shortcut) and the
-//! grid planner, on the scene's first query. Single-threaded, fixed seeds.
+//! grid planner, on the scene's first query; and a query between two free regions of the grid
+//! (no path: answered from the region labels of the grid and of its band, labelled once per
+//! C-space before the timing). Single-threaded, fixed seeds.
 //! `cargo bench --bench prm`.
 
 use std::hint::black_box;
@@ -66,6 +68,22 @@ fn bench(c: &mut Criterion) {
     c.bench_function("prm/grid_planner", |b| {
         b.iter(|| plan_grid(black_box(&cs), rm.metric(), start, goal, &grid).expect("path"))
     });
+    // the first two free cells (row-major) whose grid-with-band regions differ
+    let [n1, n2] = cs.shape();
+    let cells: Vec<[usize; 2]> =
+        (0..n1 * n2).map(|c| [c / n2, c % n2]).filter(|&[i, j]| cs.is_free_cell(i, j)).collect();
+    let first = cells[0];
+    let other = cells.iter().find(|&&[i, j]| cs.band_region(i, j) != cs.band_region(first[0], first[1]));
+    let ends = other.map(|&[i, j]| (cs.center(first[0], first[1]), cs.center(i, j)));
+    match ends.map(|(a, z)| (a, z, rm.query(&cs, a, z, &astar, &mut rng))) {
+        Some((a, z, Err(e))) => {
+            eprintln!("no-path query {a} → {z}: {e}");
+            c.bench_function("prm/query_no_path", |b| {
+                b.iter(|| rm.query(black_box(&cs), a, z, &astar, &mut rng).is_err())
+            });
+        }
+        _ => eprintln!("no query between two free regions of the bench scene's grid and band"),
+    }
 }
 
 criterion_group! {
