@@ -8,7 +8,7 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use twolink::{Goal, Scene as RootScene, SceneSpec};
-use twolink_cspace::{CSpace as CsCSpace, CSpaceSpec};
+use twolink_cspace::{CSpace as CsCSpace, CSpaceSpec, Geometry};
 use twolink_kin::{Arm as KinArm, ArmSpec, Preset};
 
 use crate::arm::Arm;
@@ -214,6 +214,62 @@ impl Scene {
     /// `trajectory`, `control`, `plant`, `queries`), as the file would say them.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_py(py, &self.inner.spec)
+    }
+
+    /// The validated collision geometry, for an external checker (benches/peers' native OMPL
+    /// harness): `margin_m`, `collision`, `link_body`, `limits_rad` (`[[lo1, hi1], [lo2, hi2]]`),
+    /// `a1_m`, `links` (per link `x_min_m`, `x_max_m`, `half_width_m`: the body in its own
+    /// frame) and `obstacles` in scene order, each with `kind`, `name` and one of `circle`
+    /// (`center_m`, `radius_m`), `pieces` (convex polygons, counter-clockwise `[[x, y], ...]`:
+    /// a rectangle, the convex pieces of a polygon, an image's rectangles) or `joint_box`
+    /// (`min_rad`, `max_rad`, closed). Taught circles come as the circle they define.
+    fn collision_geometry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &*self.inner;
+        let d = PyDict::new(py);
+        d.set_item("margin_m", s.cspace.margin_m)?;
+        d.set_item("collision", s.cspace.collision.as_str())?;
+        d.set_item("link_body", s.cspace.link_body.as_str())?;
+        let lim = s.arm.limits();
+        d.set_item("limits_rad", [[lim.lo.q1, lim.hi.q1], [lim.lo.q2, lim.hi.q2]])?;
+        d.set_item("a1_m", s.arm.a1())?;
+        let links = PyList::empty(py);
+        for l in s.arm.links() {
+            let b = l.body();
+            let ld = PyDict::new(py);
+            ld.set_item("x_min_m", b.x_min_m)?;
+            ld.set_item("x_max_m", b.x_max_m)?;
+            ld.set_item("half_width_m", b.half_width_m)?;
+            links.append(ld)?;
+        }
+        d.set_item("links", links)?;
+        let obs = PyList::empty(py);
+        for o in s.obstacles.iter() {
+            let od = PyDict::new(py);
+            od.set_item("kind", o.kind())?;
+            od.set_item("name", o.name())?;
+            match o.geometry() {
+                Geometry::Circle { center, radius_m } => {
+                    let c = PyDict::new(py);
+                    c.set_item("center_m", [center.x, center.y])?;
+                    c.set_item("radius_m", *radius_m)?;
+                    od.set_item("circle", c)?;
+                }
+                Geometry::Region { pieces } => {
+                    let ps: Vec<Vec<[f64; 2]>> =
+                        pieces.iter().map(|p| p.vertices().iter().map(|v| [v.x, v.y]).collect()).collect();
+                    od.set_item("pieces", ps)?;
+                }
+                Geometry::JointBox { min, max } => {
+                    let b = PyDict::new(py);
+                    b.set_item("min_rad", [min.q1, min.q2])?;
+                    b.set_item("max_rad", [max.q1, max.q2])?;
+                    od.set_item("joint_box", b)?;
+                }
+            }
+            obs.append(od)?;
+        }
+        d.set_item("obstacles", obs)?;
+        Ok(d)
     }
 
     /// Builds the C-space with the scene's `[cspace]` settings (the GIL is released meanwhile).
