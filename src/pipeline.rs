@@ -94,28 +94,39 @@ pub fn plan(
 
     progress.start("roadmap", None);
     let t = Instant::now();
+    // `method = "grid"` and `"direct"` do not use a roadmap: none is built (nor written), unless
+    // one is given with --roadmap
     let mut roadmap = match &options.roadmap {
-        Some(file) => planner::load(file, &cspace, &scene.spec.roadmap)
-            .map_err(|e| Error::Roadmap { path: file.clone(), problem: e.to_string() })?,
-        None => planner::build(&cspace, &scene.spec.roadmap)
-            .map_err(|e| Error::Planner { problem: e.to_string() })?,
+        Some(file) => Some(
+            planner::load(file, &cspace, &scene.spec.roadmap)
+                .map_err(|e| Error::Roadmap { path: file.clone(), problem: e.to_string() })?,
+        ),
+        None if !planner::uses_roadmap(&scene.search) => None,
+        None => Some(
+            planner::build(&cspace, &scene.spec.roadmap)
+                .map_err(|e| Error::Planner { problem: e.to_string() })?,
+        ),
     };
     timing.roadmap = ms(t);
     progress.finish("roadmap");
     let t = Instant::now();
-    let roadmap_file = staging.path("roadmap.json");
-    planner::save(&roadmap, &roadmap_file).map_err(|e| Error::Write {
-        path: out_dir.join("roadmap.json"),
-        error: std::io::Error::other(e.to_string()),
-    })?;
+    if let Some(roadmap) = &roadmap {
+        let roadmap_file = staging.path("roadmap.json");
+        planner::save(roadmap, &roadmap_file).map_err(|e| Error::Write {
+            path: out_dir.join("roadmap.json"),
+            error: std::io::Error::other(e.to_string()),
+        })?;
+    }
     timing.write += ms(t);
 
     progress.start("queries", Some(scene.queries.len() as u64));
     let mut results = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, &cspace, &mut roadmap, q);
-        let plan_ms = ms(t);
+        let answer = answer_query(scene, &cspace, roadmap.as_mut(), q);
+        // a query without a roadmap counts what it needed from the scene on: the grid planner
+        // (and the cold planner's fallback) the C-space build
+        let plan_ms = ms(t) + if answer.used_cspace { timing.cspace } else { 0.0 };
         timing.queries += plan_ms;
         results.push((answer, plan_ms));
         progress.step(&q.label(k));
@@ -255,8 +266,8 @@ pub fn plan(
             "cspace",
             &CSpaceFigure {
                 cspace: &cspace,
-                nodes: roadmap.prm().nodes(),
-                edges: roadmap.prm().edges(),
+                nodes: roadmap.as_ref().map_or(&[], |r| r.prm().nodes()),
+                edges: roadmap.as_ref().map_or(&[], |r| r.prm().edges()),
                 queries: marks,
                 title: format!(
                     "C-space ({}, {}°): {title}",
@@ -321,7 +332,7 @@ pub fn plan(
             fingerprint: format!("{:016x}", cspace.fingerprint()),
         },
         roadmap: RoadmapSummary {
-            stats: roadmap.stats.clone(),
+            stats: roadmap.as_ref().map(|r| r.stats.clone()).unwrap_or_default(),
             loaded_from: options.roadmap.as_ref().map(|p| p.display().to_string()),
         },
         queries: summaries,
@@ -370,25 +381,36 @@ fn plant_name(scene: &Scene) -> &'static str {
 struct Answer {
     goal: Option<JointPos>,
     path: std::result::Result<PlannedPath, String>,
+    /// The answer needed the C-space grid (a query without a roadmap counts its build).
+    used_cspace: bool,
 }
 
-fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: &mut Roadmap, q: &Query) -> Answer {
+fn answer_query(scene: &Scene, cspace: &CSpace, roadmap: Option<&mut Roadmap>, q: &Query) -> Answer {
     let search = &scene.search;
-    match &q.goal {
-        Goal::Joint(g) => {
-            Answer { goal: Some(*g), path: planner::plan(roadmap, cspace, q.start, *g, search) }
+    let mut used_cspace = false;
+    let mut roadmap = roadmap;
+    let mut plan = |g: JointPos| match roadmap.as_deref_mut() {
+        Some(rm) => planner::plan(rm, cspace, q.start, g, search),
+        None => {
+            let (path, grid) = planner::plan_cold(scene, cspace, q.start, g);
+            used_cspace = grid;
+            path
         }
+    };
+    let (goal, path) = match &q.goal {
+        Goal::Joint(g) => (Some(*g), plan(*g)),
         Goal::Waypoints(w) => {
             let mut all = Vec::with_capacity(w.len() + 1);
             all.push(q.start);
             all.extend_from_slice(w);
-            Answer { goal: w.last().copied(), path: planner::check(cspace, &all) }
+            (w.last().copied(), planner::check(cspace, &all))
         }
         Goal::Xy { point, elbow } => match resolve_xy(scene, cspace, q.start, *point, *elbow) {
-            Ok(g) => Answer { goal: Some(g), path: planner::plan(roadmap, cspace, q.start, g, search) },
-            Err(reason) => Answer { goal: None, path: Err(reason) },
+            Ok(g) => (Some(g), plan(g)),
+            Err(reason) => (None, Err(reason)),
         },
-    }
+    };
+    Answer { goal, path, used_cspace }
 }
 
 /// The goal configuration of an XY goal: the asked elbow branch, or else the valid,

@@ -5,10 +5,12 @@
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use twolink_cspace::CSpace;
+use twolink_cspace::{CSpace, ExactSpace};
 use twolink_kin::JointPos;
 pub use twolink_prm::{Connection, Cost, Method, RoadmapSpec, SearchSpec};
-use twolink_prm::{NoPath, PathPlan, Roadmap as PrmRoadmap, SearchParams};
+use twolink_prm::{
+    Direct, DirectParams, NoPath, PathPlan, Roadmap as PrmRoadmap, SearchParams, plan_direct, plan_grid,
+};
 
 /// A collision-free path (checked by prm), start first, goal last, with its lengths.
 pub type Path = PathPlan;
@@ -105,4 +107,42 @@ pub(crate) fn plan(
 /// Checks a hand-given path (start first): every waypoint and segment free.
 pub(crate) fn check(cspace: &CSpace, waypoints: &[JointPos]) -> Result<Path, String> {
     PathPlan::check(cspace, waypoints.to_vec()).map_err(|e| e.to_string())
+}
+
+/// True when the scene's search uses a roadmap: `method = "astar"` or `"random-walk"`, not
+/// `"grid"` or `"direct"`.
+pub(crate) fn uses_roadmap(search: &SearchParams) -> bool {
+    !matches!(search.method, Method::Grid | Method::Direct)
+}
+
+/// Plans one query without a roadmap (`method = "grid"` or `"direct"`); the flag says whether
+/// the answer needed the C-space grid (the grid planner, or the cold planner's fallback to it).
+pub(crate) fn plan_cold(
+    scene: &crate::Scene,
+    cspace: &CSpace,
+    start: JointPos,
+    goal: JointPos,
+) -> (Result<Path, String>, bool) {
+    let search = &scene.search;
+    let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
+    if search.method == Method::Direct {
+        let dp = DirectParams {
+            seed: scene.spec.roadmap.seed,
+            cost: search.cost,
+            shortcut: search.shortcut,
+            metric,
+            ..DirectParams::default()
+        };
+        // the exact checks from the scene alone (no grid); built per query, counted in its time
+        let space = match ExactSpace::new(&scene.arm, &scene.obstacles, &scene.cspace) {
+            Ok(s) => s,
+            Err(e) => return (Err(e.to_string()), false),
+        };
+        match plan_direct(&space, start, goal, &dp) {
+            Err(e) => return (Err(e.to_string()), false),
+            Ok(Direct { path: Some(p), .. }) => return (Ok(p), false),
+            Ok(Direct { path: None, .. }) => {}
+        }
+    }
+    (plan_grid(cspace, &metric, start, goal, search).map_err(|e| e.to_string()), true)
 }

@@ -102,6 +102,9 @@ enum MethodArg {
     RandomWalk,
     /// A* on the C-space grid itself (resolution-complete; no roadmap needed).
     Grid,
+    /// The cold single-query planner: RRT-Connect in the exact free space (no roadmap, no grid;
+    /// the grid planner answers when it runs out of draws).
+    Direct,
 }
 
 /// Errors that are the user's input (exit 2) as opposed to failures (exit 1).
@@ -189,6 +192,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             MethodArg::Astar => Method::Astar,
             MethodArg::RandomWalk => Method::RandomWalk,
             MethodArg::Grid => Method::Grid,
+            MethodArg::Direct => Method::Direct,
         }),
     };
     let scene = if overrides == Overrides::default() { scene } else { scene.with_overrides(&overrides)? };

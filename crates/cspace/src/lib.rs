@@ -9,7 +9,8 @@
 //!
 //! Where to start: [`Obstacles::from_specs`] (validation), [`CSpace::build`] (the builders and the
 //! certified bound, in `cspace.rs`), `sweep.rs` for the exact angular sweep,
-//! [`Checker`] for the exact reference (the only user of parry).
+//! [`Checker`] for the exact reference (the only user of parry), [`ExactSpace`] for the exact
+//! checks from the scene alone (no grid).
 //!
 //! ```
 //! use twolink_cspace::{CSpace, CSpaceSpec, ObstacleSpec, Obstacles};
@@ -37,6 +38,7 @@ mod cspace;
 mod error;
 mod exact;
 mod fingerprint;
+mod free;
 mod geom;
 mod grid;
 mod image;
@@ -51,6 +53,7 @@ pub use collision::{Checker, Contact, Part};
 pub use cspace::{CSpace, Growth, SegmentContact};
 pub use error::{Error, ObstacleRef, Result};
 pub use exact::{EXACT_EPS_M, MAX_EVALS};
+pub use free::ExactSpace;
 pub use geom::ConvexPolygon;
 pub use obstacle::{Geometry, Obstacle, Obstacles, Outline};
 pub use spec::{

@@ -10,6 +10,9 @@
 //!   shortcutting (`shortcut.rs`), and a final check of every segment (`path.rs`); when nothing
 //!   is found, a [`NoPath`] reason (`nopath.rs`, decided with the grid planner in `query.rs`).
 //! - [`plan_grid`]: A* on the C-space grid itself, 8-connected, resolution-complete (`grid.rs`).
+//! - [`plan_direct`]: one cold query from the scene alone, no roadmap and no grid: RRT-Connect
+//!   and exact shortcutting in the exact free space ([`ExactFree`]), the grid planner as its
+//!   fallback (`direct.rs`).
 //! - [`PathPlan::check`]: the same checks and reasons for a path given by hand.
 //! - [`RoadmapSpec`] / [`SearchSpec`]: the scene file's `[roadmap]` and `[search]` tables
 //!   (`spec.rs`).
@@ -47,6 +50,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod direct;
 mod error;
 mod file;
 mod grid;
@@ -59,6 +63,9 @@ mod search;
 mod shortcut;
 mod spec;
 
+pub use direct::{
+    Direct, DirectParams, DirectStats, ExactFree, SHORTCUT_PATIENCE, SHORTCUT_TRIES, STEP_RAD, plan_direct,
+};
 pub use error::{Error, Result};
 pub use file::FILE_VERSION;
 pub use grid::plan_grid;

@@ -27,6 +27,8 @@ pub enum Source {
     Grid,
     /// Given by hand (`waypoints_rad`) and checked.
     Given,
+    /// The cold single-query planner (RRT-Connect in the exact free space, `direct.rs`).
+    Direct,
 }
 
 /// A collision-free path: waypoints from the start to the goal joined by straight joint-space

@@ -19,6 +19,7 @@ use rand::Rng;
 use twolink_cspace::CSpace;
 use twolink_kin::{Arm, JointPos};
 
+use crate::direct::{DirectParams, plan_direct};
 use crate::grid::{finish, grid_path, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
 use crate::path::{COINCIDE_RAD, PathPlan, Source, check_config, path_cost, segment_cost};
@@ -128,6 +129,20 @@ impl Roadmap {
         check_config(cspace, End::Goal, goal)?;
         if params.method == Method::Grid {
             return plan_grid(cspace, self.metric(), start, goal, params);
+        }
+        if params.method == Method::Direct {
+            // the cold planner on this C-space's checks, seeded from the query generator
+            let dp = DirectParams {
+                seed: rng.next_u64(),
+                cost: params.cost,
+                shortcut: params.shortcut,
+                metric: *self.metric(),
+                ..DirectParams::default()
+            };
+            return match plan_direct(cspace, start, goal, &dp)?.path {
+                Some(p) => Ok(p),
+                None => plan_grid(cspace, self.metric(), start, goal, params),
+            };
         }
         let arm = cspace.checker().arm();
         if self.metric().distance(start, goal) <= COINCIDE_RAD {

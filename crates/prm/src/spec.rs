@@ -210,6 +210,10 @@ pub enum Method {
     /// A* on the C-space grid itself (8-connected): resolution-complete; the roadmap is not
     /// used.
     Grid,
+    /// The cold single-query planner ([`crate::plan_direct`]): RRT-Connect and exact
+    /// shortcutting in the exact free space, from the scene alone (no roadmap, no grid); the grid
+    /// planner answers when its draws run out.
+    Direct,
 }
 
 impl Method {
@@ -219,6 +223,7 @@ impl Method {
             Method::Astar => "astar",
             Method::RandomWalk => "random-walk",
             Method::Grid => "grid",
+            Method::Direct => "direct",
         }
     }
 }
@@ -272,7 +277,7 @@ impl Fallback {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SearchSpec {
-    /// `"astar"` (default), `"random-walk"` or `"grid"`.
+    /// `"astar"` (default), `"random-walk"`, `"grid"` or `"direct"`.
     pub method: Method,
     /// `"joint"` (default) or `"tip"`.
     pub cost: Cost,

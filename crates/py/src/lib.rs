@@ -49,6 +49,7 @@ fn _twolink(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<trajectory::Trajectory>()?;
     m.add_class::<control::Pid>()?;
     m.add_function(wrap_pyfunction!(roadmap::plan_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(roadmap::plan_query, m)?)?;
     m.add_function(wrap_pyfunction!(roadmap::check_path, m)?)?;
     m.add_function(wrap_pyfunction!(control::step_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;

@@ -1,4 +1,4 @@
-//! `twolink.Roadmap`, `twolink.Path`, `plan_grid` and `check_path`: `twolink-prm`'s seeded
+//! `twolink.Roadmap`, `twolink.Path`, `plan_grid`, `plan_query` and `check_path`: `twolink-prm`'s seeded
 //! roadmap, its queries (A* or the thesis' random walk, shortcutting), the 8-connected grid
 //! planner and the check of a hand-given path. Every returned path has passed prm's checks:
 //! each waypoint free, each segment accepted by the C-space's supercover check.
@@ -10,13 +10,18 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
+use twolink_cspace::{CSpace as CsCSpace, ExactSpace};
 use twolink_kin::{JointMetric, JointPos};
-use twolink_prm::{PathPlan, Roadmap as PrmRoadmap, RoadmapParams, SearchParams, plan_grid as prm_plan_grid};
+use twolink_prm::{
+    DirectParams, Method, PathPlan, Roadmap as PrmRoadmap, RoadmapParams, SearchParams, plan_direct,
+    plan_grid as prm_plan_grid,
+};
 
 use crate::convert::{self, array_joints, joint, pair, pair_list, positive_count};
 use crate::cspace::CSpace;
 use crate::entry::{enter, guard};
 use crate::errors::Error;
+use crate::scene::Scene;
 
 /// A probabilistic roadmap on a C-space (built once, queried many times). It keeps the C-space
 /// it was built on (or loaded for), and every query runs on that one.
@@ -321,4 +326,67 @@ pub fn check_path(py: Python<'_>, cs: PyRef<'_, CSpace>, waypoints: &Bound<'_, P
     let w: Vec<JointPos> = pair_list(waypoints, "waypoints")?.into_iter().map(joint).collect();
     let cs = &*cs.inner;
     enter(py, move || Ok(Path { inner: PathPlan::check(cs, w)? }))
+}
+
+/// One query without a roadmap. `method="direct"` (default): the cold single-query planner,
+/// RRT-Connect and exact shortcutting in the exact free space, seeded by `seed`; from a `Scene`
+/// it builds no C-space grid unless it runs out of draws (`seed` default 1, as a scene's
+/// `roadmap.seed`), when the grid planner answers (its
+/// path, or the proof that there is none at the grid's resolution). `method="grid"`: the grid
+/// planner on the scene's (or the given) C-space. Every path is collision-free at every
+/// configuration (the exact continuous segment check). Raises `NoPathError`/`CollisionError`
+/// saying why. The GIL is released meanwhile.
+#[pyfunction]
+#[pyo3(signature = (scene_or_cspace, start, goal, *, method = "direct", cost = "joint", shortcut = true, seed = None,
+                    joint_weights = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan_query(
+    py: Python<'_>,
+    scene_or_cspace: &Bound<'_, PyAny>,
+    start: &Bound<'_, PyAny>,
+    goal: &Bound<'_, PyAny>,
+    method: &str,
+    cost: &str,
+    shortcut: bool,
+    seed: Option<&Bound<'_, PyAny>>,
+    joint_weights: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Path> {
+    let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
+    let method: Method = convert::choice(method, "method")?;
+    if !matches!(method, Method::Direct | Method::Grid) {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "method: {:?} needs a roadmap (Roadmap.query); plan_query takes \"direct\" or \"grid\"",
+            method.as_str()
+        )));
+    }
+    let params =
+        SearchParams { method, cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
+    let metric = metric(joint_weights)?;
+    let seed = seed.filter(|s| !s.is_none()).map(|s| convert::count(s, "seed")).transpose()?.unwrap_or(1);
+    let dp = DirectParams { seed, cost: params.cost, shortcut, metric, ..DirectParams::default() };
+    if let Ok(cs) = scene_or_cspace.cast::<CSpace>() {
+        let cs = Arc::clone(&cs.get().inner);
+        return enter(py, move || {
+            if method == Method::Direct
+                && let Some(p) = plan_direct(&*cs, start, goal, &dp)?.path
+            {
+                return Ok(Path { inner: p });
+            }
+            Ok(Path { inner: prm_plan_grid(&cs, &metric, start, goal, &params)? })
+        });
+    }
+    let scene = scene_or_cspace.cast::<Scene>().map_err(|_| {
+        convert::type_error("scene_or_cspace", "a twolink.Scene or twolink.CSpace", scene_or_cspace)
+    })?;
+    let scene = Arc::clone(&scene.get().inner);
+    enter(py, move || {
+        if method == Method::Direct {
+            let space = ExactSpace::new(&scene.arm, &scene.obstacles, &scene.cspace)?;
+            if let Some(p) = plan_direct(&space, start, goal, &dp)?.path {
+                return Ok(Path { inner: p });
+            }
+        }
+        let cs = CsCSpace::build(&scene.arm, &scene.obstacles, &scene.cspace)?;
+        Ok(Path { inner: prm_plan_grid(&cs, &metric, start, goal, &params)? })
+    })
 }

@@ -33,6 +33,7 @@ from ._twolink import (
     check_path,
     plan,
     plan_grid,
+    plan_query,
     simulate,
     step_metrics,
 )
@@ -56,6 +57,7 @@ __all__ = [
     "check_path",
     "plan",
     "plan_grid",
+    "plan_query",
     "simulate",
     "step_metrics",
 ]

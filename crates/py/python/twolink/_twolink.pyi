@@ -185,6 +185,7 @@ class Scene:
         """Dicts: name, start_rad, goal_rad, goal_xy_m, elbow, waypoints_rad (absent ones None)."""
     def to_toml(self) -> str: ...
     def to_dict(self) -> dict[str, Any]: ...
+    def collision_geometry(self) -> dict[str, Any]: ...
     def cspace(self) -> CSpace: ...
 
 @final
@@ -272,7 +273,7 @@ class Roadmap:
         start: ArrayLike,
         goal: ArrayLike,
         *,
-        method: Literal["astar", "random-walk", "grid"] = ...,
+        method: Literal["astar", "random-walk", "grid", "direct"] = ...,
         cost: Literal["joint", "tip"] = ...,
         shortcut: bool = ...,
         fallback: Literal["none", "grid"] = ...,
@@ -289,6 +290,17 @@ def plan_grid(
     *,
     cost: Literal["joint", "tip"] = ...,
     shortcut: bool = ...,
+    joint_weights: ArrayLike | None = ...,
+) -> Path: ...
+def plan_query(
+    scene_or_cspace: Scene | CSpace,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    method: Literal["direct", "grid"] = ...,
+    cost: Literal["joint", "tip"] = ...,
+    shortcut: bool = ...,
+    seed: _Int | None = ...,
     joint_weights: ArrayLike | None = ...,
 ) -> Path: ...
 def check_path(cs: CSpace, waypoints: ArrayLike) -> Path: ...
@@ -383,7 +395,7 @@ def plan(
     *,
     seed: _Int | None = ...,
     plant: Literal["lab", "real", "ideal"] | None = ...,
-    method: Literal["astar", "random-walk", "grid"] | None = ...,
+    method: Literal["astar", "random-walk", "grid", "direct"] | None = ...,
     no_sim: bool = ...,
     figures: bool = ...,
     svg: bool = ...,
