@@ -84,7 +84,7 @@ def checker_agreement(binary: Path, text: str, cs, n: int = 20000) -> dict:
     with tempfile.TemporaryDirectory() as d:
         sp, cp, op = Path(d) / "scene.txt", Path(d) / "q.txt", Path(d) / "out.txt"
         sp.write_text(text)
-        cp.write_text("\n".join(f"{a!r} {b!r}" for a, b in qs) + "\n")
+        cp.write_text("\n".join(f"{float(a)!r} {float(b)!r}" for a, b in qs) + "\n")
         subprocess.run([str(binary), "--check", str(sp), str(cp), str(op)], check=True)
         native = np.array([int(x) for x in op.read_text().split()], dtype=bool)
     ours = np.asarray(cs.is_free_exact(qs), dtype=bool)
@@ -105,7 +105,7 @@ def run_native(binary: Path, text: str, args) -> dict:
 
 
 def best_native(binary: Path, text: str, args) -> dict:
-    """The harness `repeats` times; the fastest time of each run kept, the answers must agree."""
+    """The harness `repeats` times; the least time of each query kept where the answers agree."""
     runs = [run_native(binary, text, args) for _ in range(args.repeats)]
     best = runs[0]
     for r in runs[1:]:
@@ -114,9 +114,12 @@ def best_native(binary: Path, text: str, args) -> dict:
                 best[p]["build_ms"] = min(best[p]["build_ms"], r[p]["build_ms"])
             for a, b in zip(best[p].get("runs", []), r[p].get("runs", [])):
                 if a.get("path") != b.get("path"):
-                    raise RuntimeError(f"OMPL {p} is not deterministic across runs")
-                for k in ("solve_ms", "simplify_ms", "query_ms"):
-                    a[k] = min(a[k], b[k])
+                    # PRM checks for solutions in a second thread: its answers may differ between
+                    # runs; then the first run's answer and time stand
+                    a["nondeterministic"] = True
+                if not a.get("nondeterministic"):
+                    for k in ("solve_ms", "simplify_ms", "query_ms"):
+                        a[k] = min(a[k], b[k])
     return best
 
 
@@ -331,6 +334,21 @@ def tables(results: list[dict]) -> str:
     return "\n".join(out)
 
 
+def header(info: dict) -> str:
+    """The run's machine, versions and commit, as docs/benchmarks.md states them."""
+    return "\n".join([
+        f"- Machine: {info.get('cpu')}, {info.get('nproc')} CPUs; {info.get('platform')}; load average "
+        f"{', '.join(f'{x:.1f}' for x in info.get('loadavg_1_5_15', []))} at the end of the run (times are CPU "
+        "time of each tool's process, the least of the repeats).",
+        f"- Versions: OMPL {info.get('ompl')} (Debian `libompl-dev`, built with {info.get('gxx')}, `-O2`), "
+        f"twolink {info.get('twolink')} (wheel from the commit below, release profile), Python {info.get('python')}.",
+        f"- Commit `{info.get('commit')}`{' (uncommitted changes)' if info.get('dirty') else ''}, {info.get('date')}; "
+        f"`{info.get('command')}`: time limit {info.get('time_limit_s')} s per OMPL query, seed {info.get('seed')}, "
+        f"{info.get('nodes')} milestones/nodes, K = {info.get('neighbors')}, motions checked every "
+        f"{info.get('motion_step_deg')}°, {info.get('repeats')} repeats, {info.get('wall_s', 0):.0f} s.",
+    ])
+
+
 def machine(results) -> dict:
     def sh(cmd):
         try:
@@ -370,7 +388,7 @@ def main() -> int:
         d = json.loads(args.tables_from.read_text())
         global HAS_DIRECT
         HAS_DIRECT = any("twolink-direct" in q["runs"] for sc in d["scenes"] for q in sc["queries"])
-        print(tables(d["scenes"]))
+        print(header(d["machine"]) + "\n\n" + tables(d["scenes"]))
         return 0
     scenes = [p.resolve() for p in (args.scenes or sorted((ROOT / "scenes/peers").glob("*.toml")))]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -383,7 +401,7 @@ def main() -> int:
     info.update({"command": " ".join([Path(sys.argv[0]).name] + sys.argv[1:]), "time_limit_s": args.time_limit,
                  "seed": args.seed, "nodes": args.nodes, "neighbors": args.neighbors, "repeats": args.repeats,
                  "motion_step_deg": math.degrees(MOTION_STEP_RAD), "wall_s": time.perf_counter() - t0})
-    md = tables(results)
+    md = header(info) + "\n\n" + tables(results)
     (args.out / "native.json").write_text(json.dumps({"machine": info, "scenes": results}, indent=1))
     (args.out / "native.md").write_text(md + "\n")
     print(md)
