@@ -1,7 +1,6 @@
 //! Queries without a roadmap (issue 18): `method = "grid"` and `"direct"` build no roadmap and
 //! write no `roadmap.json`; their paths are collision-free at every configuration (checked here
 //! densely by the exact geometry); `plan_ms` of a grid query covers the C-space build it needed.
-#![allow(clippy::unwrap_used)]
 
 use twolink::Scene;
 use twolink::cspace::CSpace;
@@ -23,8 +22,8 @@ angle_deg = 20.0
 start_rad = [-1.2, 0.3]
 goal_rad = [1.0, -0.4]
 [[queries]]
-start_rad = [2.2, -1.0]
-goal_rad = [-0.5, 1.5]
+start_rad = [2.5, 0.5]
+goal_rad = [-2.0, -1.0]
 "#;
 
 fn run(method: &str) -> (twolink::Summary, std::path::PathBuf, tempfile::TempDir, CSpace) {
