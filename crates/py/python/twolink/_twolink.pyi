@@ -31,6 +31,7 @@ __all__ = [
     "Trajectory",
     "Pid",
     "plan_grid",
+    "plan_query",
     "check_path",
     "step_metrics",
     "simulate",
