@@ -23,10 +23,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
-use twolink_cspace::{CSpace, Checker, Contact};
+use twolink_cspace::{CSpace, Checker, Contact, ExactSpace};
 use twolink_ctrl::{Table, TorqueProfile, Trajectory};
 use twolink_kin::{Elbow, JointPos, Point2};
-use twolink_prm::{NoPath, PathPlan, Roadmap, RoadmapSpec};
+use twolink_prm::{
+    Direct, DirectParams, Method, NoPath, PathPlan, Roadmap, RoadmapSpec, SearchParams, plan_direct, plan_grid,
+};
 use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
 
 use crate::figures::{self, CSpaceFigure, QueryMarks, WorkspaceFigure, WsQuery, thin};
@@ -82,8 +84,9 @@ pub struct Planned {
     pub summary: Summary,
     /// The C-space grid.
     pub cspace: CSpace,
-    /// The roadmap the queries were answered on.
-    pub roadmap: Roadmap,
+    /// The roadmap the queries were answered on (`None` for `method = "grid"` and `"direct"`
+    /// without a `--roadmap` file: those build none).
+    pub roadmap: Option<Roadmap>,
     /// Per query, in the scene's order (as `summary.queries`).
     pub queries: Vec<QueryOutcome>,
 }
@@ -118,6 +121,9 @@ pub struct Answer {
     pub goal: Option<JointPos>,
     /// The collision-free path, or why there is none.
     pub path: std::result::Result<PathPlan, Unsolved>,
+    /// The answer needed the C-space grid although the query has no roadmap (the grid planner,
+    /// or the cold planner's fallback to it): its `plan_ms` counts the C-space build.
+    pub used_cspace: bool,
 }
 
 /// Why a query has no path. Displays as the summary's `reason`.
@@ -215,7 +221,12 @@ fn compute_with(
 
     progress.start("roadmap", None);
     let t = Instant::now();
-    let mut roadmap = build_roadmap(scene, &cspace, options.roadmap.as_deref())?;
+    // `method = "grid"` and `"direct"` use no roadmap: none is built (nor written), unless one
+    // is given with --roadmap
+    let mut roadmap = match options.roadmap.as_deref() {
+        None if !uses_roadmap(&scene.search) => None,
+        file => Some(build_roadmap(scene, &cspace, file)?),
+    };
     timing.roadmap = ms(t);
     progress.finish("roadmap");
 
@@ -224,8 +235,10 @@ fn compute_with(
     let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, &cspace, &mut roadmap, &mut rng, q);
-        let plan_ms = ms(t);
+        let answer = answer_query(scene, &cspace, roadmap.as_mut(), &mut rng, q);
+        // a query without a roadmap counts what it needed from the scene on: the grid planner
+        // (and the cold planner's fallback) the C-space build
+        let plan_ms = ms(t) + if answer.used_cspace { timing.cspace } else { 0.0 };
         timing.queries += plan_ms;
         answers.push((query_summary(k, q, &answer, plan_ms), answer));
         progress.step(&q.label(k));
@@ -270,7 +283,7 @@ fn compute_with(
         scene_path: scene.path.display().to_string(),
         cspace: cspace_summary(scene, &cspace),
         roadmap: RoadmapSummary {
-            stats: roadmap_stats(&scene.spec.roadmap, &roadmap),
+            stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()),
             loaded_from: options.roadmap.as_ref().map(|p| p.display().to_string()),
         },
         queries: summaries,
@@ -315,9 +328,9 @@ fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
 }
 
 /// The summary's roadmap statistics: prm's counts and the scene's parameters.
-fn roadmap_stats(spec: &RoadmapSpec, roadmap: &Roadmap) -> RoadmapStats {
+fn roadmap_stats(spec: &RoadmapSpec, roadmap: Option<&Roadmap>) -> RoadmapStats {
     RoadmapStats {
-        counts: *roadmap.stats(),
+        counts: roadmap.map(|r| *r.stats()).unwrap_or_default(),
         seed: spec.seed,
         neighbors: spec.neighbors,
         connection: spec.connection,
@@ -337,33 +350,82 @@ fn cspace_summary(scene: &Scene, cspace: &CSpace) -> CSpaceSummary {
     }
 }
 
-/// Stage 3, per query: resolves the goal (IK for an XY goal) and plans to it on the roadmap
-/// (or the grid, with `method = "grid"`), or checks a hand-given path.
+/// True when the scene's search uses a roadmap: `method = "astar"` or `"random-walk"`, not
+/// `"grid"` or `"direct"`.
+pub fn uses_roadmap(search: &SearchParams) -> bool {
+    !matches!(search.method, Method::Grid | Method::Direct)
+}
+
+/// Stage 3, per query: resolves the goal (IK for an XY goal) and plans to it on the roadmap, or
+/// without one for `method = "grid"` and `"direct"` ([`plan_cold`]), or checks a hand-given path.
 pub fn answer_query(
     scene: &Scene,
     cspace: &CSpace,
-    roadmap: &mut Roadmap,
+    roadmap: Option<&mut Roadmap>,
     rng: &mut ChaCha8Rng,
     q: &Query,
 ) -> Answer {
     let search = &scene.search;
-    let mut plan_to = |goal: JointPos| {
-        let path = roadmap.query(cspace, q.start, goal, search, rng).map_err(Unsolved::NoPath);
-        Answer { goal: Some(goal), path }
+    let mut used_cspace = false;
+    let mut roadmap = roadmap;
+    let mut plan_to = |goal: JointPos| -> std::result::Result<PathPlan, Unsolved> {
+        match roadmap.as_deref_mut() {
+            Some(rm) if uses_roadmap(search) => {
+                rm.query(cspace, q.start, goal, search, rng).map_err(Unsolved::NoPath)
+            }
+            _ => {
+                let (path, grid) = plan_cold(scene, cspace, q.start, goal);
+                used_cspace = grid;
+                path.map_err(Unsolved::NoPath)
+            }
+        }
     };
-    match &q.goal {
-        Goal::Joint(g) => plan_to(*g),
+    let (goal, path) = match &q.goal {
+        Goal::Joint(g) => (Some(*g), plan_to(*g)),
         Goal::Waypoints(w) => {
             let mut all = Vec::with_capacity(w.len() + 1);
             all.push(q.start);
             all.extend_from_slice(w);
-            Answer { goal: w.last().copied(), path: PathPlan::check(cspace, all).map_err(Unsolved::NoPath) }
+            (w.last().copied(), PathPlan::check(cspace, all).map_err(Unsolved::NoPath))
         }
         Goal::Xy { point, elbow } => match resolve_xy(scene, cspace, q.start, *point, *elbow) {
-            Ok(g) => plan_to(g),
-            Err(reason) => Answer { goal: None, path: Err(reason) },
+            Ok(g) => (Some(g), plan_to(g)),
+            Err(reason) => (None, Err(reason)),
         },
+    };
+    Answer { goal, path, used_cspace }
+}
+
+/// Plans one query without a roadmap (`method = "grid"` or `"direct"`); the flag says whether
+/// the answer needed the C-space grid (the grid planner, or the cold planner's fallback to it).
+pub fn plan_cold(
+    scene: &Scene,
+    cspace: &CSpace,
+    start: JointPos,
+    goal: JointPos,
+) -> (std::result::Result<PathPlan, NoPath>, bool) {
+    let search = &scene.search;
+    let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
+    if search.method == Method::Direct {
+        let dp = DirectParams {
+            seed: scene.spec.roadmap.seed,
+            cost: search.cost,
+            shortcut: search.shortcut,
+            metric,
+            ..DirectParams::default()
+        };
+        // the exact checks from the scene alone (no grid); built per query, counted in its time
+        // (the scene's [cspace] table was validated with the scene, so this cannot fail here;
+        // should it, the grid planner answers)
+        if let Ok(space) = ExactSpace::new(&scene.arm, &scene.obstacles, &scene.cspace) {
+            match plan_direct(&space, start, goal, &dp) {
+                Err(e) => return (Err(e), false),
+                Ok(Direct { path: Some(p), .. }) => return (Ok(p), false),
+                Ok(Direct { path: None, .. }) => {}
+            }
+        }
     }
+    (plan_grid(cspace, &metric, start, goal, search), true)
 }
 
 /// The goal configuration of an XY goal: the asked elbow branch, or else the valid,
@@ -533,11 +595,12 @@ pub fn write_outputs(
     let t = Instant::now();
     let [n1, n2] = planned.cspace.shape();
     write_file(&mut staging, "cspace.npy", |w| write_npy_u8(w, n1, n2, &planned.cspace.to_u8()))?;
-    let roadmap_file = staging.path("roadmap.json");
-    planned
-        .roadmap
-        .save(&roadmap_file)
-        .map_err(|error| Error::SaveRoadmap { path: staging.final_path("roadmap.json"), error })?;
+    if let Some(roadmap) = &planned.roadmap {
+        let roadmap_file = staging.path("roadmap.json");
+        roadmap
+            .save(&roadmap_file)
+            .map_err(|error| Error::SaveRoadmap { path: staging.final_path("roadmap.json"), error })?;
+    }
     for (k, q) in planned.queries.iter().enumerate() {
         if let Some(f) = &q.followed {
             write_file(&mut staging, &format!("trajectory_{k}.csv"), |w| match &f.run {
@@ -598,8 +661,8 @@ fn draw_figures(
         .collect();
     let cspace_figure = CSpaceFigure {
         cspace: &planned.cspace,
-        nodes: planned.roadmap.nodes(),
-        edges: planned.roadmap.edges(),
+        nodes: planned.roadmap.as_ref().map_or(&[], |r| r.nodes()),
+        edges: planned.roadmap.as_ref().map_or(&[], |r| r.edges()),
         queries: marks,
         title: format!(
             "C-space ({}, {}°): {title}",

@@ -19,7 +19,7 @@ use twolink_prm::Roadmap;
 
 use super::{
     Followed, QueryOutcome, answer_query, build_cspace, build_roadmap, cspace_summary, ms, query_rng,
-    query_summary, roadmap_stats, run_summary, simulate, time_path,
+    query_summary, roadmap_stats, run_summary, simulate, time_path, uses_roadmap,
 };
 use crate::summary::{RoadmapSummary, Summary, Timing};
 use crate::{Result, Scene};
@@ -72,19 +72,17 @@ pub struct Replanned {
 pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result<Replanned> {
     let t_total = Instant::now();
     let cspace = &prepared.cspace;
-    let mut roadmap = prepared.roadmap.clone();
-    let mut timing = Timing {
-        scene: scene.load_ms,
-        cspace: prepared.cspace_ms,
-        roadmap: prepared.roadmap_ms,
-        ..Timing::default()
-    };
+    // as `plan`: `method = "grid"` and `"direct"` answer without the (cached) roadmap
+    let uses = uses_roadmap(&scene.search);
+    let mut roadmap = uses.then(|| prepared.roadmap.clone());
+    let roadmap_ms = if uses { prepared.roadmap_ms } else { 0.0 };
+    let mut timing = Timing { scene: scene.load_ms, cspace: prepared.cspace_ms, roadmap: roadmap_ms, ..Timing::default() };
     let mut rng = query_rng(&scene.spec.roadmap);
     let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, cspace, &mut roadmap, &mut rng, q);
-        let plan_ms = ms(t);
+        let answer = answer_query(scene, cspace, roadmap.as_mut(), &mut rng, q);
+        let plan_ms = ms(t) + if answer.used_cspace { prepared.cspace_ms } else { 0.0 };
         timing.queries += plan_ms;
         answers.push((query_summary(k, q, &answer, plan_ms), answer));
     }
@@ -114,13 +112,13 @@ pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result
         summaries.push(s);
         queries.push(QueryOutcome { answer, followed });
     }
-    timing.total = scene.load_ms + prepared.cspace_ms + prepared.roadmap_ms + ms(t_total);
+    timing.total = scene.load_ms + prepared.cspace_ms + roadmap_ms + ms(t_total);
     let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scene_name: scene.spec.name.clone(),
         scene_path: scene.path.display().to_string(),
         cspace: cspace_summary(scene, cspace),
-        roadmap: RoadmapSummary { stats: roadmap_stats(&scene.spec.roadmap, &roadmap), loaded_from: None },
+        roadmap: RoadmapSummary { stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()), loaded_from: None },
         queries: summaries,
         timing_ms: timing,
         files: Vec::new(),
