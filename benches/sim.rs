@@ -1,6 +1,8 @@
 //! The closed loop: 10 s at 1 kHz (10 000 steps) of the thesis' lab path, (0, 0) → (2π/3, −π/2)
-//! on a quintic reference, with logging off and on; and one plant step. Target: ≤ 50 ms for the
-//! 10 s run without logging on one core. `cargo bench --bench sim`.
+//! on a quintic reference, with logging off and on; the log alone (the 10 001 samples of that run
+//! written to a new MCAP file: divide by 10 001 for the cost of logging a step); and one plant
+//! step. Targets: ≤ 50 ms for the 10 s run without logging on one core; logging a step ≤ 1.5 µs,
+//! the run with the log ≤ 1.5× the run without. `cargo bench --bench sim`.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::hint::black_box;
@@ -38,6 +40,22 @@ fn sim(c: &mut Criterion) {
         let _ = std::fs::remove_file(&path);
     }
     group.finish();
+
+    // the log alone: the lab run's samples into a new file, create to finish
+    let (_, arm, plant, gains) = &cases[1];
+    let samples =
+        run(arm, plant, &reference, gains.map(JointControl::Pid), &opts, None).expect("runs").samples;
+    let path = std::env::temp_dir().join(format!("twolink_bench_log_{}.mcap", std::process::id()));
+    c.bench_function("mcap_log_10001_steps", |b| {
+        b.iter(|| {
+            let mut log = McapLog::create(&path, arm, &LogOptions::default()).expect("creates");
+            for s in black_box(&samples) {
+                log.write(s).expect("writes");
+            }
+            log.finish().expect("finishes")
+        })
+    });
+    let _ = std::fs::remove_file(&path);
 
     let arm = Arm::lab();
     let mut plant = Plant::new(&arm, &PlantParams::lab(), JointPos::ZERO).expect("valid");

@@ -23,6 +23,7 @@ pub use twolink_sim as sim;
 
 mod error;
 mod figures;
+mod log_scene;
 pub mod output;
 mod pipeline;
 pub mod planner;

@@ -9,9 +9,10 @@ use std::time::Instant;
 use twolink_cspace::{CSpace, Checker};
 use twolink_ctrl::{TorqueProfile, Trajectory};
 use twolink_kin::{JointPos, Point2};
-use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
+use twolink_sim::{JointControl, LogOptions, LogScene, McapLog, Reference, Run, RunOptions};
 
 use crate::figures::{self, CSpaceFigure, Line, Panel, Panels, QueryMarks, WorkspaceFigure, WsQuery, thin};
+use crate::log_scene::LogSceneParts;
 use crate::output::{Staging, write_npy_u8, write_trajectory_csv};
 use crate::planner::{self, Path as PlannedPath, Roadmap};
 use crate::query::{Goal, Query, describe_config};
@@ -123,6 +124,8 @@ pub fn plan(
     progress.finish("queries");
 
     let checker = cspace.checker();
+    // the scene as the run logs draw it (obstacles, C-space image, scene file)
+    let log_scene = LogSceneParts::new(scene, &cspace);
     let mut summaries = Vec::with_capacity(results.len());
     let mut ws_queries = Vec::new();
     let mut marks = Vec::new();
@@ -192,7 +195,7 @@ pub fn plan(
 
                 let run = if options.simulate {
                     let t = Instant::now();
-                    let run = simulate(scene, &mut staging, k, &traj)?;
+                    let run = simulate(scene, &mut staging, k, &traj, &log_scene.with_path(&path.waypoints))?;
                     let (clear, _) = min_clearance(checker, &run.measured_path(), scene.plant.step_s);
                     let errors = run.tracking_errors(&scene.arm);
                     let last = run.samples.last();
@@ -449,10 +452,17 @@ fn min_clearance(checker: &Checker, path: &[JointPos], dt_s: f64) -> (Option<(f6
     (best, path.len())
 }
 
-fn simulate(scene: &Scene, staging: &mut Staging, k: usize, traj: &Trajectory) -> Result<Run> {
+fn simulate(
+    scene: &Scene,
+    staging: &mut Staging,
+    k: usize,
+    traj: &Trajectory,
+    log_scene: &LogScene<'_>,
+) -> Result<Run> {
     let sim_err = |error| Error::Sim { query: k, error };
     let path: PathBuf = staging.path(&format!("run_{k}.mcap"));
-    let mut log = McapLog::create(&path, &scene.arm, &LogOptions::default()).map_err(sim_err)?;
+    let mut log =
+        McapLog::create_with_scene(&path, &scene.arm, log_scene, &LogOptions::default()).map_err(sim_err)?;
     let opts = RunOptions {
         // a `limits` reference that does not move lasts 0 s: run it for one step
         duration_s: traj.duration_s().max(scene.plant.step_s),

@@ -174,7 +174,8 @@ fn check_run(out: &Path, k: usize, run: &twolink::RunSummary, samples: usize) {
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         *counts.entry(m.unwrap().channel.topic.clone()).or_default() += 1;
     }
-    for t in twolink::sim::TOPICS {
+    // a planned run logs every topic: the scene and the C-space image too
+    for t in twolink::sim::Topic::ALL.map(|t| t.name()) {
         assert!(counts.get(t).is_some_and(|&n| n > 0), "topic {t} missing: {counts:?}");
     }
     assert_eq!(counts["/joint_states"], samples, "one joint state per step");

@@ -14,6 +14,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from mcap.reader import make_reader
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -74,7 +75,7 @@ def test_run_log_reads_back(out, summary):
         for schema, channel, message in make_reader(f).iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             if channel.topic == "/joint_states" and counts[channel.topic] == 1:
-                first = json.loads(message.data)
-                assert len(first["position"]) == 2
+                assert schema.name == "foxglove.JointStates"
+                assert len(JointStates.FromString(message.data).joints) == 2
     assert counts["/joint_states"] == samples
-    assert {"/reference", "/pid", "/tip", "/tf", "/arm"} <= counts.keys()
+    assert {"/reference", "/pid", "/tip", "/tf", "/arm", "/scene", "/cspace", "/cspace/marks"} <= counts.keys()

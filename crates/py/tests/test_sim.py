@@ -1,10 +1,10 @@
 """twolink.simulate: the closed loop on the ideal and the lab plant, its columns, and the MCAP log
 read back with the `mcap` package."""
 
-import json
 
 import numpy as np
 import pytest
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from mcap.reader import make_reader
 
 import twolink
@@ -63,18 +63,18 @@ def test_mcap_log_reads_back(tmp_path, short):
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
-        counts, first = {}, {}
+        counts = {}
         positions = []
         for _, channel, message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            first.setdefault(channel.topic, json.loads(message.data))
             if channel.topic == "/joint_states":
-                positions.append(json.loads(message.data)["position"])
+                js = JointStates.FromString(message.data)
+                assert [j.name for j in js.joints] == ["joint1", "joint2"]
+                positions.append([j.position for j in js.joints])
     rows = len(run["t_s"])
     assert counts["/joint_states"] == counts["/joint_states/measured"] == counts["/reference"] == rows
     assert counts["/tf"] == rows // 10 + 1
     assert summary.statistics.message_count == sum(counts.values())
-    assert first["/joint_states"]["name"] == ["joint1", "joint2"]
     np.testing.assert_allclose(np.array(positions), np.column_stack([run["q1_true_rad"], run["q2_true_rad"]]), atol=1e-12)
 
 

@@ -13,7 +13,7 @@ use std::process::ExitCode;
 
 use twolink_ctrl::{PidParams, Trajectory, TrajectorySpec};
 use twolink_kin::{Arm, JointPos};
-use twolink_sim::{JointControl, LogOptions, McapLog, PlantParams, Reference, RunOptions, TOPICS, run};
+use twolink_sim::{JointControl, LogOptions, McapLog, PlantParams, Reference, RunOptions, Topic, run};
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
@@ -52,7 +52,7 @@ fn write(path: &str, duration_s: f64) -> Result<String, Box<dyn std::error::Erro
     run(&arm, &PlantParams::lab(), &reference, joints, &opts, Some(&mut log))?;
     let summary = log.finish()?;
     let counts: serde_json::Map<String, serde_json::Value> =
-        TOPICS.iter().zip(summary.messages).map(|(t, n)| (t.to_string(), n.into())).collect();
+        Topic::ALL.iter().map(|t| (t.name().to_string(), summary.count(*t).into())).collect();
     let (t0, t1) = summary.time_range_ns.unwrap_or((0, 0));
     Ok(serde_json::json!({"path": summary.path, "messages": counts, "log_time_ns": [t0, t1]}).to_string())
 }

@@ -63,13 +63,13 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// The MCAP writer or reader failed.
+    /// The Foxglove SDK's MCAP writer failed.
     #[error("mcap log {path}: {source}")]
-    Mcap {
+    Log {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        source: mcap::McapError,
+        /// The SDK's error.
+        source: foxglove::FoxgloveError,
     },
 }
 

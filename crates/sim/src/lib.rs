@@ -11,7 +11,10 @@
 //!   joint or none ([`JointControl::Free`]), optional feed-forward; returns the time series
 //!   [`Run`] (reference, measured and true angles, velocities, P/I/D terms and saturation,
 //!   torques, tip), whose [`Run::measured_path`] is the motion to check against obstacles.
-//! - [`McapLog`] (`log.rs`, `foxglove.rs`): the run as an MCAP file Foxglove replays.
+//! - [`McapLog`] (`log.rs`, `foxglove.rs`): the run as an MCAP file Foxglove replays, written with
+//!   the Foxglove SDK (protobuf, the [`Topic`] enum), with the scene around the arm when the
+//!   caller describes it ([`LogScene`], `scene.rs`: obstacles, margin, reach, planned path,
+//!   C-space image, scene file).
 //!
 //! Units: radians, seconds, N·m; joint 1 is index 0. Time is simulated time from the start pose.
 //!
@@ -41,13 +44,15 @@ mod plant;
 mod record;
 mod rk4;
 mod run;
+mod scene;
 mod spec;
 
 pub use error::{Error, Result};
-pub use log::{LogCompression, LogOptions, LogSummary, McapLog, TOPICS, time_ns};
+pub use log::{LogCompression, LogOptions, LogSummary, McapLog, TOPIC_COUNT, Topic, time_ns};
 pub use params::{Drive, Encoder, Friction, Noise, PlantParams};
 pub use plant::{Actuation, Plant, PlantState};
 pub use record::{COLUMNS, Run, RunSample, TrackingErrors};
 pub use rk4::{integrate_rk4, rk4_step};
 pub use run::{JointControl, Reference, RunOptions, run};
+pub use scene::{CSpaceImage, LogScene, ObstacleShape, SceneObstacle};
 pub use spec::{DriveSpec, EncoderSpec, FrictionSpec, NoiseSpec, PlantPreset, PlantSpec};

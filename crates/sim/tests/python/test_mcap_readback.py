@@ -1,42 +1,69 @@
-"""Reads a twolink-sim MCAP log back with the Python `mcap` package.
+"""Reads twolink's MCAP run logs back with the Python `mcap` package, decoding every message
+through the official Foxglove schemas (`foxglove-schemas-protobuf`) and the derived ones through
+the schema in the file (`mcap-protobuf-support`).
 
-The log is written by the Rust example `write_log` (crates/sim/examples/write_log.rs): the
-thesis' lab path on the lab plant, 2 s of simulated time at 1 kHz, into pytest's tmp_path. The
-test runs the debug build `cargo test` made of the example (`cargo test --no-run` at the
-workspace root first, a no-op after `cargo test`): `cargo run -p twolink-sim --example` would
-resolve the dependencies' features for twolink-sim alone and compile the tree again.
+Two logs, both from binaries `cargo test` built (`cargo test --no-run` at the workspace root
+first, a no-op after `cargo test`: `cargo run` would resolve the dependencies' features for one
+package alone and compile the tree again):
+- the Rust example `write_log` (crates/sim/examples/write_log.rs): the thesis' lab path on the lab
+  plant, 2 s of simulated time at 1 kHz, the arm alone;
+- the debug `plan` binary on scenes/shapes.toml (one obstacle of each kind), its first query:
+  the obstacles, the C-space image and the scene metadata, checked against the scene file.
 """
 
 import json
+import math
 import os
 import pathlib
 import subprocess
+import tomllib
 
 import pytest
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.ImageAnnotations_pb2 import ImageAnnotations
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+from foxglove_schemas_protobuf.RawImage_pb2 import RawImage
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
+TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "debug"
 DURATION_S = 2.0
 ROWS = int(DURATION_S * 1000) + 1  # t = 0 .. 2 s inclusive
 
+OFFICIAL = {
+    "foxglove.JointStates": JointStates,
+    "foxglove.FrameTransforms": FrameTransforms,
+    "foxglove.SceneUpdate": SceneUpdate,
+    "foxglove.RawImage": RawImage,
+    "foxglove.ImageAnnotations": ImageAnnotations,
+}
+
+# topic: (schema, messages in the 2 s log of the arm alone)
 EXPECTED = {
-    "/joint_states": ("twolink.JointState", ROWS),
-    "/joint_states/measured": ("twolink.JointState", ROWS),
-    "/reference": ("twolink.JointReference", ROWS),
-    "/pid": ("twolink.PidState", ROWS),
-    "/tip": ("twolink.TipPosition", ROWS),
+    "/joint_states": ("foxglove.JointStates", ROWS),
+    "/joint_states/measured": ("foxglove.JointStates", ROWS),
+    "/reference": ("foxglove.JointStates", ROWS),
+    "/pid": ("pidstate.PidState", ROWS),
+    "/tip": ("tipstate.TipState", ROWS),
     "/tf": ("foxglove.FrameTransforms", ROWS // 10 + 1),
-    "/arm": ("foxglove.SceneUpdate", ROWS // 100 + 1 + 1),  # 10 Hz + the reference path
+    "/arm": ("foxglove.SceneUpdate", 1),
+    "/scene": ("foxglove.SceneUpdate", 2),  # the reach annulus, then the reference tip path
+    "/tip_paths": ("foxglove.SceneUpdate", ROWS // 100 + 1),
 }
 
 
 @pytest.fixture(scope="module")
-def log(tmp_path_factory):
-    path = tmp_path_factory.mktemp("mcap") / "run_0.mcap"
+def built():
     subprocess.run(["cargo", "test", "--quiet", "--locked", "--no-run"], cwd=REPO, check=True)
-    write_log = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "debug" / "examples" / "write_log"
+
+
+@pytest.fixture(scope="module")
+def log(built, tmp_path_factory):
+    path = tmp_path_factory.mktemp("mcap") / "run_0.mcap"
     out = subprocess.run(
-        [write_log, str(path), str(DURATION_S)],
+        [TARGET / "examples" / "write_log", str(path), str(DURATION_S)],
         cwd=REPO,
         check=True,
         capture_output=True,
@@ -47,11 +74,32 @@ def log(tmp_path_factory):
     return path, report
 
 
+@pytest.fixture(scope="module")
+def planned(built, tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan") / "out"
+    subprocess.run(
+        [TARGET / "plan", "scenes/shapes.toml", "--out", str(out), "--no-figures", "--quiet"],
+        cwd=REPO,
+        check=True,
+    )
+    return out, json.loads((out / "summary.json").read_text())
+
+
 def read_all(path):
+    """The summary and every message, each decoded: official types for foxglove.*, the file's
+    schema for the derived ones."""
     with open(path, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
-        messages = [(schema, channel, message) for schema, channel, message in reader.iter_messages()]
+        messages = []
+        for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+            official = OFFICIAL.get(schema.name)
+            if official is not None:
+                typed = official.FromString(message.data)
+                # the file's schema and the official one read the bytes the same way
+                assert typed.SerializeToString(deterministic=True) == decoded.SerializeToString(deterministic=True)
+                decoded = typed
+            messages.append((schema, channel, message, decoded))
     return summary, messages
 
 
@@ -62,57 +110,166 @@ def test_channels_and_schemas(log):
     assert set(topics) == set(EXPECTED)
     for topic, (schema_name, _) in EXPECTED.items():
         channel = topics[topic]
-        assert channel.message_encoding == "json"
+        assert channel.message_encoding == "protobuf"
         schema = summary.schemas[channel.schema_id]
-        assert schema.name == schema_name
-        assert schema.encoding == "jsonschema"
-        assert json.loads(schema.data)["title"] == schema_name
+        assert (schema.name, schema.encoding) == (schema_name, "protobuf")
 
 
 def test_message_counts(log):
     path, report = log
     summary, messages = read_all(path)
     counts = {}
-    for _, channel, _ in messages:
+    for _, channel, _, _ in messages:
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
     assert counts == {t: n for t, (_, n) in EXPECTED.items()}
-    assert counts == report["messages"]
+    assert counts == {t: n for t, n in report["messages"].items() if n}
     assert summary.statistics.message_count == sum(counts.values())
+
+
+def stamp_ns(decoded):
+    return decoded.timestamp.seconds * 1_000_000_000 + decoded.timestamp.nanos
 
 
 def test_log_times_are_simulated_nanoseconds_and_monotonic(log):
     path, _ = log
     _, messages = read_all(path)
     last = {}
-    for _, channel, message in messages:
+    for _, channel, message, decoded in messages:
         t = message.log_time
+        assert message.publish_time == t
         prev = last.get(channel.topic)
         if prev is not None:
-            # /arm carries the reference path and the first arm scene both at t = 0
-            assert t > prev or (channel.topic == "/arm" and t == prev)
+            # the static /scene has two messages at t = 0; everything else moves on
+            assert t > prev or (channel.topic == "/scene" and t == prev == 0)
         last[channel.topic] = t
+        if channel.topic in ("/joint_states", "/pid", "/tip"):
+            assert stamp_ns(decoded) == t
     assert last["/joint_states"] == int(DURATION_S * 1e9)
-    times = [m.log_time for _, c, m in messages if c.topic == "/joint_states"]
+    times = [m.log_time for _, c, m, _ in messages if c.topic == "/joint_states"]
     assert times[:3] == [0, 1_000_000, 2_000_000]
 
 
-def test_payloads_decode(log):
+def test_payloads_decode_to_what_the_run_computed(log):
     path, _ = log
     _, messages = read_all(path)
     first = {}
-    for _, channel, message in messages:
-        first.setdefault(channel.topic, json.loads(message.data))
+    for _, channel, _, decoded in messages:
+        first.setdefault(channel.topic, decoded)
     js = first["/joint_states"]
-    assert js["name"] == ["joint1", "joint2"]
-    assert js["timestamp"] == {"sec": 0, "nsec": 0}
-    assert len(js["position"]) == len(js["velocity"]) == len(js["effort"]) == 2
+    assert [j.name for j in js.joints] == ["joint1", "joint2"]
+    assert all(j.HasField("position") and j.HasField("velocity") and j.HasField("effort") for j in js.joints)
+    measured = first["/joint_states/measured"]
+    assert all(j.HasField("position") and not j.HasField("velocity") for j in measured.joints)
+    reference = first["/reference"]
+    assert all(j.HasField("acceleration") for j in reference.joints)
     pid = first["/pid"]
-    assert set(pid) >= {"p", "i", "d", "output", "saturated", "controlled"}
-    tf = first["/tf"]["transforms"]
-    assert [(t["parent_frame_id"], t["child_frame_id"]) for t in tf] == [
+    assert list(pid.controlled) == [True, True] and len(pid.p) == len(pid.output) == 2
+    tf = first["/tf"].transforms
+    assert [(t.parent_frame_id, t.child_frame_id) for t in tf] == [
         ("world", "link1"),
         ("link1", "link2"),
         ("link2", "tip"),
     ]
-    q = tf[0]["rotation"]
-    assert abs(q["x"] ** 2 + q["y"] ** 2 + q["z"] ** 2 + q["w"] ** 2 - 1.0) < 1e-12
+    q = tf[0].rotation
+    assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1.0) < 1e-12
+    # the lab arm: a1 = 0.45 m, a2 = 0.30 m; /tip is FK of /joint_states, to rounding
+    assert tf[1].translation.x == 0.45 and tf[2].translation.x == 0.30
+    last_js = [d for _, c, _, d in messages if c.topic == "/joint_states"][-1]
+    last_tip = [d for _, c, _, d in messages if c.topic == "/tip"][-1]
+    q1, q2 = (j.position for j in last_js.joints)
+    x = 0.45 * math.cos(q1) + 0.30 * math.cos(q1 + q2)
+    y = 0.45 * math.sin(q1) + 0.30 * math.sin(q1 + q2)
+    assert abs(last_tip.position_m.x - x) < 1e-12 and abs(last_tip.position_m.y - y) < 1e-12
+    arm = {e.id: e for e in first["/arm"].entities}
+    assert set(arm) == {"base", "link1", "link2"} and arm["link1"].frame_locked
+
+
+def circle_through(p, q, r):
+    """The circle through three points (centre, radius)."""
+    ax, ay = p
+    bx, by = q
+    cx, cy = r
+    d = 2 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
+    ux = ((ax**2 + ay**2) * (by - cy) + (bx**2 + by**2) * (cy - ay) + (cx**2 + cy**2) * (ay - by)) / d
+    uy = ((ax**2 + ay**2) * (cx - bx) + (bx**2 + by**2) * (ax - cx) + (cx**2 + cy**2) * (bx - ax)) / d
+    return (ux, uy), math.hypot(ax - ux, ay - uy)
+
+
+def test_the_scene_is_in_the_log(planned):
+    out, summary = planned
+    scene = tomllib.loads((REPO / "scenes" / "shapes.toml").read_text())
+    reader_summary, messages = read_all(out / "run_0.mcap")
+    by_topic = {}
+    for _, channel, message, decoded in messages:
+        by_topic.setdefault(channel.topic, []).append((message, decoded))
+
+    # obstacle entities: one per obstacle of the scene, named as in it, with its geometry
+    entities = {e.id: e for _, u in by_topic["/scene"] for e in u.entities}
+    obstacles = {k: e for k, e in entities.items() if k.startswith("obstacle/")}
+    assert sorted(obstacles) == sorted(f"obstacle/{o['name']}" for o in scene["obstacles"])
+    for index, o in enumerate(scene["obstacles"]):
+        e = obstacles[f"obstacle/{o['name']}"]
+        meta = {kv.key: kv.value for kv in e.metadata}
+        assert meta == {"name": o["name"], "kind": o["kind"], "index": str(index)}
+        assert e.frame_id == "world" and not e.frame_locked
+        if o["kind"] == "circle":
+            (c,) = e.cylinders
+            assert (c.pose.position.x, c.pose.position.y) == tuple(o["center_m"])
+            assert c.size.x == c.size.y == 2 * o["radius_m"]
+        elif o["kind"] == "taught-circle":
+            # the sim arm: a1 = a2 = 0.5 m
+            tips = [(0.5 * math.cos(a) + 0.5 * math.cos(a + b), 0.5 * math.sin(a) + 0.5 * math.sin(a + b)) for a, b in o["joints_rad"]]
+            (cx, cy), r = circle_through(*tips)
+            (c,) = e.cylinders
+            assert abs(c.pose.position.x - cx) < 1e-9 and abs(c.pose.position.y - cy) < 1e-9
+            assert abs(c.size.x - 2 * r) < 1e-9
+        elif o["kind"] == "rect":
+            (b,) = e.cubes
+            assert (b.pose.position.x, b.pose.position.y) == tuple(o["center_m"])
+            assert (b.size.x, b.size.y) == tuple(o["size_m"])
+            assert abs(2 * math.atan2(b.pose.orientation.z, b.pose.orientation.w) - math.radians(o["angle_deg"])) < 1e-12
+        elif o["kind"] == "polygon":
+            (t,) = e.triangles
+            xs = {round(p.x, 12) for p in t.points}
+            ys = {round(p.y, 12) for p in t.points}
+            assert xs == {round(v[0], 12) for v in o["vertices_m"]} and ys == {round(v[1], 12) for v in o["vertices_m"]}
+        # the margin as faint outlines
+        assert e.lines and all(line.color.a < 0.5 for line in e.lines)
+    # the reach annulus, the planned path through the summary's waypoints, the reference tip path
+    reach = {kv.key: float(kv.value) for kv in entities["reach"].metadata}
+    assert reach == {"reach_min_m": 0.0, "reach_max_m": 1.0}
+    waypoints = summary["queries"][0]["waypoints_rad"]
+    spheres = entities["planned_path"].spheres
+    assert len(spheres) == len(waypoints)
+    for s, (a, b) in zip(spheres, waypoints):
+        assert abs(s.pose.position.x - (0.5 * math.cos(a) + 0.5 * math.cos(a + b))) < 1e-12
+    assert "reference_tip_path" in entities
+
+    # the C-space image is cspace.npy, q1 to the right and q2 up
+    import numpy as np
+
+    grid = np.load(out / "cspace.npy")
+    ((_, image),) = by_topic["/cspace"]
+    assert (image.width, image.height, image.encoding) == (grid.shape[0], grid.shape[1], "rgb8")
+    pixels = np.frombuffer(image.data, dtype=np.uint8).reshape(image.height, image.width, 3)
+    assert np.array_equal(pixels[::-1, :, 0].T > 128, grid == 1)
+    # the current configuration marked over time, inside the image
+    marks = by_topic["/cspace/marks"]
+    assert len(marks) == len(by_topic["/tip_paths"]) > 10
+    for _, m in marks:
+        for c in m.circles:
+            assert 0 <= c.position.x <= image.width and 0 <= c.position.y <= image.height
+
+    # the metadata says what produced the log
+    with open(out / "run_0.mcap", "rb") as f:
+        reader = make_reader(f)
+        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    assert metadata["scene"]["source"].endswith("shapes.toml")
+    logged = tomllib.loads(metadata["scene"]["toml"])
+    assert logged["obstacles"] == scene["obstacles"]
+    assert logged["queries"][0]["goal_rad"] == scene["queries"][0]["goal_rad"]
+    assert tomllib.loads(attachments["scene.toml"].decode()) == logged
+    assert [o["name"] for o in json.loads(metadata["scene"]["obstacles"])] == [o["name"] for o in scene["obstacles"]]
+    assert json.loads(metadata["twolink"]["cspace_shape"]) == list(grid.shape)
+    assert reader_summary.statistics.message_count == sum(len(v) for v in by_topic.values())
