@@ -203,6 +203,15 @@ def test_the_scene_is_in_the_log(planned):
     for _, channel, message, decoded in messages:
         by_topic.setdefault(channel.topic, []).append((message, decoded))
 
+    with open(out / "run_0.mcap", "rb") as f:
+        reader = make_reader(f)
+        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    a1, a2 = json.loads(metadata["twolink"]["link_lengths_m"])
+
+    def tip(a, b):
+        return a1 * math.cos(a) + a2 * math.cos(a + b), a1 * math.sin(a) + a2 * math.sin(a + b)
+
     # obstacle entities: one per obstacle of the scene, named as in it, with its geometry
     entities = {e.id: e for _, u in by_topic["/scene"] for e in u.entities}
     obstacles = {k: e for k, e in entities.items() if k.startswith("obstacle/")}
@@ -217,8 +226,7 @@ def test_the_scene_is_in_the_log(planned):
             assert (c.pose.position.x, c.pose.position.y) == tuple(o["center_m"])
             assert c.size.x == c.size.y == 2 * o["radius_m"]
         elif o["kind"] == "taught-circle":
-            # the sim arm: a1 = a2 = 0.5 m
-            tips = [(0.5 * math.cos(a) + 0.5 * math.cos(a + b), 0.5 * math.sin(a) + 0.5 * math.sin(a + b)) for a, b in o["joints_rad"]]
+            tips = [tip(a, b) for a, b in o["joints_rad"]]
             (cx, cy), r = circle_through(*tips)
             (c,) = e.cylinders
             assert abs(c.pose.position.x - cx) < 1e-9 and abs(c.pose.position.y - cy) < 1e-9
@@ -237,12 +245,12 @@ def test_the_scene_is_in_the_log(planned):
         assert e.lines and all(line.color.a < 0.5 for line in e.lines)
     # the reach annulus, the planned path through the summary's waypoints, the reference tip path
     reach = {kv.key: float(kv.value) for kv in entities["reach"].metadata}
-    assert reach == {"reach_min_m": 0.0, "reach_max_m": 1.0}
+    assert reach == {"reach_min_m": pytest.approx(abs(a1 - a2)), "reach_max_m": pytest.approx(a1 + a2)}
     waypoints = summary["queries"][0]["waypoints_rad"]
     spheres = entities["planned_path"].spheres
     assert len(spheres) == len(waypoints)
     for s, (a, b) in zip(spheres, waypoints):
-        assert abs(s.pose.position.x - (0.5 * math.cos(a) + 0.5 * math.cos(a + b))) < 1e-12
+        assert abs(s.pose.position.x - tip(a, b)[0]) < 1e-12 and abs(s.pose.position.y - tip(a, b)[1]) < 1e-12
     assert "reference_tip_path" in entities
 
     # the C-space image is cspace.npy, q1 to the right and q2 up
@@ -261,10 +269,6 @@ def test_the_scene_is_in_the_log(planned):
             assert 0 <= c.position.x <= image.width and 0 <= c.position.y <= image.height
 
     # the metadata says what produced the log
-    with open(out / "run_0.mcap", "rb") as f:
-        reader = make_reader(f)
-        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-        attachments = {a.name: a.data for a in reader.iter_attachments()}
     assert metadata["scene"]["source"].endswith("shapes.toml")
     logged = tomllib.loads(metadata["scene"]["toml"])
     assert logged["obstacles"] == scene["obstacles"]
