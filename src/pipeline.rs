@@ -27,11 +27,13 @@ use twolink_cspace::{CSpace, Checker, Contact, ExactSpace};
 use twolink_ctrl::{Table, TorqueProfile, Trajectory};
 use twolink_kin::{Elbow, JointPos, Point2};
 use twolink_prm::{
-    Direct, DirectParams, Method, NoPath, PathPlan, Roadmap, RoadmapSpec, SearchParams, plan_direct, plan_grid,
+    Direct, DirectParams, Method, NoPath, PathPlan, Roadmap, RoadmapSpec, SearchParams, plan_direct,
+    plan_grid,
 };
 use twolink_sim::{JointControl, LogOptions, McapLog, Reference, Run, RunOptions};
 
 use crate::figures::{self, CSpaceFigure, QueryMarks, WorkspaceFigure, WsQuery, thin};
+use crate::log_scene::LogSceneParts;
 use crate::output::{Staging, write_npy_u8, write_trajectory_csv};
 use crate::query::{Goal, Query, describe_config};
 use crate::scene::cspace_error_for;
@@ -180,11 +182,19 @@ pub fn plan(
 ) -> Result<Summary> {
     let t_total = Instant::now();
     let mut staging = Staging::new(out_dir)?;
-    let planned = compute_with(scene, options, progress, &mut |k| {
-        let path = staging.path(&format!("run_{k}.mcap"));
-        McapLog::create(&path, &scene.arm, &LogOptions::default())
-            .map(Some)
-            .map_err(|error| Error::Sim { query: k, error })
+    // the scene as the run logs draw it (obstacles, C-space image, scene file), made once
+    let mut log_scene: Option<LogSceneParts> = None;
+    let planned = compute_with(scene, options, progress, &mut |k, cspace, planned_path| {
+        let parts = log_scene.get_or_insert_with(|| LogSceneParts::new(scene, cspace));
+        let file = staging.path(&format!("run_{k}.mcap"));
+        McapLog::create_with_scene(
+            &file,
+            &scene.arm,
+            &parts.with_path(&planned_path.waypoints),
+            &LogOptions::default(),
+        )
+        .map(Some)
+        .map_err(|error| Error::Sim { query: k, error })
     })?;
     let mut planned = planned;
     // the output folder's creation counts too
@@ -199,16 +209,16 @@ pub fn plan(
 /// # Errors
 /// As [`plan`], but for the output folder and the files.
 pub fn compute(scene: &Scene, options: &Options, progress: &mut dyn Progress) -> Result<Planned> {
-    compute_with(scene, options, progress, &mut |_| Ok(None))
+    compute_with(scene, options, progress, &mut |_, _, _| Ok(None))
 }
 
-/// The stages up to the runs; `log_for(k)` opens the MCAP log of query `k`'s run (or says
-/// none).
+/// The stages up to the runs; `log_for(k, cspace, path)` opens the MCAP log of query `k`'s run
+/// along its planned `path` (or says none).
 fn compute_with(
     scene: &Scene,
     options: &Options,
     progress: &mut dyn Progress,
-    log_for: &mut dyn FnMut(usize) -> Result<Option<McapLog>>,
+    log_for: &mut dyn FnMut(usize, &CSpace, &PathPlan) -> Result<Option<McapLog>>,
 ) -> Result<Planned> {
     let t_total = Instant::now();
     let mut timing = Timing { scene: scene.load_ms, ..Timing::default() };
@@ -260,7 +270,7 @@ fn compute_with(
                 timing.trajectory += ms(t);
                 let run = if options.simulate {
                     let t = Instant::now();
-                    let run = simulate(scene, k, &timed.trajectory, log_for(k)?)?;
+                    let run = simulate(scene, k, &timed.trajectory, log_for(k, &cspace, path)?)?;
                     s.run = Some(run_summary(scene, checker, &run));
                     timing.simulation += ms(t);
                     progress.step(&scene.queries[k].label(k));

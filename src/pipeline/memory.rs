@@ -76,7 +76,8 @@ pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result
     let uses = uses_roadmap(&scene.search);
     let mut roadmap = uses.then(|| prepared.roadmap.clone());
     let roadmap_ms = if uses { prepared.roadmap_ms } else { 0.0 };
-    let mut timing = Timing { scene: scene.load_ms, cspace: prepared.cspace_ms, roadmap: roadmap_ms, ..Timing::default() };
+    let mut timing =
+        Timing { scene: scene.load_ms, cspace: prepared.cspace_ms, roadmap: roadmap_ms, ..Timing::default() };
     let mut rng = query_rng(&scene.spec.roadmap);
     let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
@@ -118,7 +119,10 @@ pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result
         scene_name: scene.spec.name.clone(),
         scene_path: scene.path.display().to_string(),
         cspace: cspace_summary(scene, cspace),
-        roadmap: RoadmapSummary { stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()), loaded_from: None },
+        roadmap: RoadmapSummary {
+            stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()),
+            loaded_from: None,
+        },
         queries: summaries,
         timing_ms: timing,
         files: Vec::new(),
