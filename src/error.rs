@@ -86,6 +86,21 @@ pub enum Error {
         /// The trajectory's error.
         error: twolink_ctrl::Error,
     },
+    /// A logged run or a `control.toml` cannot be used (`plan identify`, `step_test` gains): the
+    /// message names the file and what is wrong.
+    #[error("{}: {problem}", path.display())]
+    Log {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        problem: String,
+    },
+    /// A control run (tuning, step test) failed.
+    #[error("control: {error}")]
+    Control {
+        /// The simulator's error.
+        error: twolink_sim::Error,
+    },
 }
 
 impl Error {
@@ -94,7 +109,11 @@ impl Error {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Error::Read { .. } | Error::Scene { .. } | Error::OutputDir { .. } | Error::Roadmap { .. }
+            Error::Read { .. }
+                | Error::Scene { .. }
+                | Error::OutputDir { .. }
+                | Error::Roadmap { .. }
+                | Error::Log { .. }
         )
     }
 }

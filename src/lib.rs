@@ -21,6 +21,7 @@ pub use twolink_kin as kin;
 pub use twolink_prm as prm;
 pub use twolink_sim as sim;
 
+pub mod control;
 mod error;
 mod figures;
 pub mod output;
@@ -30,6 +31,7 @@ mod query;
 mod scene;
 mod source;
 mod summary;
+pub mod sweep_check;
 
 pub use error::{Error, Result};
 pub use figures::register_fonts;

@@ -168,8 +168,15 @@ pub fn plan(
                     [q] => vec![q, q],
                     _ => path.waypoints.clone(),
                 };
-                let traj = Trajectory::new(&timed, &scene.spec.trajectory)
-                    .map_err(|error| Error::Trajectory { query: k, error })?;
+                // smooth timing: every blend certified free, corners tightened where needed
+                let (traj, sweep) = crate::sweep_check::certified_trajectory(
+                    &timed,
+                    &scene.spec.trajectory,
+                    &scene.arm,
+                    &cspace,
+                    &scene.obstacles,
+                )
+                .map_err(|error| Error::Trajectory { query: k, error })?;
                 let table = traj.table();
                 let torque = TorqueProfile::from_table(&scene.arm, &table);
                 let limit_violation =
@@ -187,6 +194,8 @@ pub fn plan(
                     peak_torque_nm: torque.peak_nm,
                     min_clearance_m: ref_clear.map(|c| c.0),
                     limit_violation,
+                    corner_scale: (scene.spec.trajectory.timing == twolink_ctrl::Timing::Smooth)
+                        .then_some(sweep.corner_scale),
                 });
                 timing.trajectory += ms(t);
 
@@ -347,6 +356,28 @@ pub fn plan(
 pub fn plan_file(scene_path: impl AsRef<Path>, out_dir: impl AsRef<Path>) -> Result<Summary> {
     let scene = Scene::from_toml(scene_path)?;
     plan(&scene, out_dir.as_ref(), &Options::default(), &mut ())
+}
+
+/// The first query's path of `scene` timed as [`plan`] times it (smooth blends certified), if it
+/// has one; for `plan tune`'s tracking check.
+pub(crate) fn first_path_trajectory(scene: &Scene) -> Option<Trajectory> {
+    let q = scene.queries.first()?;
+    let cspace = CSpace::build(&scene.arm, &scene.obstacles, &scene.cspace).ok()?;
+    let mut roadmap = planner::build(&cspace, &scene.spec.roadmap).ok()?;
+    let path = answer_query(scene, &cspace, &mut roadmap, q).path.ok()?;
+    let timed = match path.waypoints[..] {
+        [q] => vec![q, q],
+        _ => path.waypoints.clone(),
+    };
+    crate::sweep_check::certified_trajectory(
+        &timed,
+        &scene.spec.trajectory,
+        &scene.arm,
+        &cspace,
+        &scene.obstacles,
+    )
+    .ok()
+    .map(|(t, _)| t)
 }
 
 fn ms(t: Instant) -> f64 {

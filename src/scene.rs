@@ -181,7 +181,7 @@ impl Scene {
         Ok(scene)
     }
 
-    fn validate(spec: SceneSpec, source: SourceMap, path: &Path, base_dir: &Path) -> Result<Scene> {
+    fn validate(mut spec: SceneSpec, source: SourceMap, path: &Path, base_dir: &Path) -> Result<Scene> {
         let arm = spec.arm.build().map_err(|e| {
             let field = match &e {
                 twolink_kin::Error::NonFinite { field, .. }
@@ -210,10 +210,11 @@ impl Scene {
             Obstacles::from_specs(&arm, &spec.obstacles, base_dir).map_err(|e| cspace_error(&source, &e))?;
         spec.roadmap.params().map_err(|e| prm_error(&source, &e))?;
         let search = spec.search.params().map_err(|e| prm_error(&source, &e))?;
-        spec.trajectory.validate().map_err(|e| ctrl_error(&source, &e))?;
         let control = spec.control.params().map_err(|e| ctrl_error(&source, &e))?;
         let torque_per_unit = spec.control.output_to_torque_nm().map_err(|e| ctrl_error(&source, &e))?;
         let plant = spec.plant.build().map_err(|e| sim_error(&source, &e))?;
+        fill_smooth_limits(&mut spec.trajectory, &arm, &plant);
+        spec.trajectory.validate().map_err(|e| ctrl_error(&source, &e))?;
         if spec.control.sample_time_s != plant.step_s {
             return Err(source.error_at(
                 "control.sample_time_s",
@@ -311,4 +312,16 @@ fn sim_error(source: &SourceMap, e: &twolink_sim::Error) -> Error {
 /// Locates a cspace error of the pipeline (a grid too large for the resolution) in the scene.
 pub(crate) fn cspace_error_for(scene: &Scene, e: &twolink_cspace::Error) -> Error {
     cspace_error(&scene.source, e)
+}
+
+/// `timing = "smooth"` without some of its limits gets them from what the plant's drive can
+/// deliver ([`twolink_sim::PlantModel::deliverable_limits`]); limits given are kept.
+fn fill_smooth_limits(t: &mut twolink_ctrl::TrajectorySpec, arm: &twolink_kin::Arm, plant: &PlantParams) {
+    if t.timing != twolink_ctrl::Timing::Smooth {
+        return;
+    }
+    let d = twolink_sim::PlantModel::of(arm, plant).deliverable_limits();
+    t.max_velocity_rad_s.get_or_insert(d.max_velocity_rad_s);
+    t.max_acceleration_rad_s2.get_or_insert(d.max_acceleration_rad_s2);
+    t.max_jerk_rad_s3.get_or_insert(d.max_jerk_rad_s3);
 }

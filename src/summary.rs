@@ -114,6 +114,10 @@ pub struct TrajectorySummary {
     pub min_clearance_m: Option<f64>,
     /// A broken velocity or acceleration limit of `[trajectory]`, if any.
     pub limit_violation: Option<String>,
+    /// `timing = "smooth"`: per interior waypoint, the speed factor its blend needed to be
+    /// certified collision-free (1 untouched, 0 the motion stops there); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_scale: Option<Vec<f64>>,
 }
 
 /// The closed-loop run of one query.

@@ -37,8 +37,13 @@ outputs; 1 any other failure. The scene format: docs/scene.md.";
 /// Plans collision-free motions for a two-link arm, times them into trajectories, follows them
 /// in closed loop on a physics plant, and writes logs and figures.
 #[derive(Debug, Parser)]
-#[command(name = "plan", version, about, after_help = AFTER_HELP)]
+#[command(name = "plan", version, about, after_help = AFTER_HELP, args_conflicts_with_subcommands = true,
+          subcommand_negates_reqs = true)]
 struct Cli {
+    /// `identify` or `tune` (without one: plan the scene).
+    #[command(subcommand)]
+    command: Option<ControlCommand>,
+
     /// The scene file (TOML; see docs/scene.md). Without it, the built-in default scene.
     scene: Option<PathBuf>,
 
@@ -84,6 +89,57 @@ struct Cli {
     /// stderr).
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// The control subcommands (issue 17).
+#[derive(Debug, clap::Subcommand)]
+enum ControlCommand {
+    /// Fit the drive gain, rotor inertia, viscous and Coulomb friction and breakaway torque of
+    /// each joint to a logged run (a trajectory_<k>.csv with the measured angles and commands)
+    /// and print a [plant] table `plan` accepts.
+    Identify {
+        /// The log: a trajectory_<k>.csv written by `plan`, or a CSV with the columns t_s,
+        /// q1_meas_rad, q2_meas_rad, cmd1, cmd2.
+        log: PathBuf,
+        /// The arm's preset (its rigid mass model is taken as known).
+        #[arg(long, value_enum, value_name = "PRESET", default_value = "lab")]
+        arm: ArmArg,
+        /// Also write the table to this file (atomically).
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
+    /// Tune each joint's 2-DOF PID on the scene's plant against step specs; writes
+    /// DIR/control.toml (a [control] table), DIR/tune.json and DIR/step_<j>.png.
+    Tune {
+        /// The scene file (without it, the built-in default scene).
+        scene: Option<PathBuf>,
+        /// The output folder.
+        #[arg(short, long, value_name = "DIR")]
+        out: PathBuf,
+        /// Largest overshoot of each joint's step, percent.
+        #[arg(long, value_name = "PCT", default_value_t = 5.0)]
+        overshoot: f64,
+        /// 2 % settling goal of both joints, seconds (default 1.5 s for joint 1, 1.0 s for joint 2).
+        #[arg(long, value_name = "S")]
+        settling: Option<f64>,
+        /// The plant to tune on (overrides [plant] preset).
+        #[arg(long, value_enum, value_name = "PLANT")]
+        plant: Option<PlantArg>,
+        /// PNG figures only, no SVG copies.
+        #[arg(long)]
+        no_svg: bool,
+        /// No summary on stdout.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ArmArg {
+    /// The thesis' Simscape arm.
+    Sim,
+    /// The lab arm.
+    Lab,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -170,6 +226,9 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
+    if let Some(cmd) = &cli.command {
+        return run_control(cmd);
+    }
     if cli.example {
         print!("{}", twolink::DEFAULT_SCENE_TOML);
         return Ok(());
@@ -212,6 +271,74 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         print_summary(&summary, out);
     }
     Ok(())
+}
+
+fn run_control(cmd: &ControlCommand) -> anyhow::Result<()> {
+    match cmd {
+        ControlCommand::Identify { log, arm, out } => {
+            let arm = match arm {
+                ArmArg::Sim => twolink::kin::Arm::sim(),
+                ArmArg::Lab => twolink::kin::Arm::lab(),
+            };
+            let id = twolink::control::identify_file(log, &arm)?;
+            let table = twolink::control::plant_toml(&id);
+            if let Some(path) = out {
+                twolink::control::write_atomic(path, &table)?;
+            }
+            print!("{table}");
+            Ok(())
+        }
+        ControlCommand::Tune { scene, out, overshoot, settling, plant, no_svg, quiet } => {
+            let scene = match scene {
+                Some(path) => Scene::from_toml(path)?,
+                None => Scene::default_scene(),
+            };
+            let scene = match plant {
+                Some(p) => scene.with_overrides(&Overrides {
+                    plant: Some(match p {
+                        PlantArg::Ideal => PlantPreset::Ideal,
+                        PlantArg::Lab => PlantPreset::Lab,
+                    }),
+                    ..Overrides::default()
+                })?,
+                None => scene,
+            };
+            let spec = twolink::control::tune_spec(*overshoot, *settling)
+                .map_err(|e| anyhow::anyhow!(e).context(InputError))?;
+            let r = twolink::control::tune_to_dir(&scene, &spec, out, !no_svg)?;
+            if !quiet {
+                for j in &r.joints {
+                    println!(
+                        "joint {}: P {:.4} I {:.4} D {:.4} N {:.1} b {:.3} c {:.3}: overshoot {:.2} %, 2 % settling {}                          (thesis gains: {:.2} %, {}); worst of ±{:.0} %: {:.2} % ({})",
+                        j.joint,
+                        j.gains.p,
+                        j.gains.i,
+                        j.gains.d,
+                        j.gains.n,
+                        j.gains.b,
+                        j.gains.c,
+                        j.tuned.overshoot_pct,
+                        secs(j.tuned.settling_time_2pct_s),
+                        j.thesis.overshoot_pct,
+                        secs(j.thesis.settling_time_2pct_s),
+                        100.0 * r.spec.variation,
+                        j.worst_case.metrics.overshoot_pct,
+                        j.worst_case.variant
+                    );
+                }
+                println!(
+                    "wrote control.toml, tune.json, step_1.png, step_2.png to {} in {:.1} s",
+                    out.display(),
+                    r.elapsed_s
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+fn secs(v: Option<f64>) -> String {
+    v.map_or_else(|| "not reached".into(), |s| format!("{s:.3} s"))
 }
 
 fn print_summary(s: &Summary, out: &std::path::Path) {

@@ -4,7 +4,8 @@
 //! - **Profiles** ([`Profile`], [`quintic`]): linear or rest-to-rest quintic motion of each joint
 //!   within a segment; the thesis' 6×6 system `M·A = Q` and its closed form.
 //! - **Trajectories** ([`Trajectory`], [`Timing`]): one profile per segment of a path, timed by
-//!   the `thesis`, `equal`, `distance` or `limits` policy; [`Trajectory::sample`] at any time and
+//!   the `thesis`, `equal`, `distance` or `limits` policy, or as one jerk-limited motion through
+//!   all waypoints (`smooth`, [`SmoothShape`]); [`Trajectory::sample`] at any time and
 //!   [`Trajectory::table`] at the scene's rate (the thesis' `finalQ` tables, `trajectory_<k>.csv`),
 //!   checked against joint, velocity and acceleration limits ([`Table::check`]).
 //! - **Torques** ([`feedforward`], [`TorqueProfile`]): `twolink-kin`'s inverse dynamics along the
@@ -47,6 +48,7 @@ mod metrics;
 mod pid;
 mod profile;
 pub mod quintic;
+mod smooth;
 mod spec;
 mod table;
 mod timing;
@@ -58,6 +60,7 @@ pub use error::{Error, Quantity, Result};
 pub use metrics::StepMetrics;
 pub use pid::{AntiWindup, Discretization, LAB_OUTPUT_LIMIT, Pid, PidOutput, PidParams, PidState};
 pub use profile::Profile;
+pub use smooth::SmoothShape;
 pub use spec::{ControlSpec, GainPreset, MAX_SAMPLES, TrajectorySpec};
 pub use table::{LIMIT_SLACK, Peaks, Table};
 pub use timing::{MotionLimits, Timing};

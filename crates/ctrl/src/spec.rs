@@ -5,11 +5,12 @@
 //! ```toml
 //! [trajectory]
 //! profile = "quintic"              # "linear" | "quintic"
-//! timing = "thesis"                # "thesis" | "equal" | "distance" | "limits"
-//! duration_s = 10.0                # total time (unused by "limits")
+//! timing = "thesis"                # "thesis" | "equal" | "distance" | "limits" | "smooth"
+//! duration_s = 10.0                # total time (unused by "limits" and "smooth")
 //! rate_hz = 1000                   # sample rate of the table / trajectory_<k>.csv
 //! max_velocity_rad_s = [1.0, 1.5]  # per joint; "limits" needs this and/or the next
 //! max_acceleration_rad_s2 = [2.0, 3.0]
+//! max_jerk_rad_s3 = [20.0, 30.0]   # "smooth" needs all three (the scene fills them from its plant)
 //!
 //! [control]
 //! preset = "sim"                   # gains of SPEC §6: "sim" | "lab"
@@ -83,6 +84,9 @@ pub struct TrajectorySpec {
     /// check.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_acceleration_rad_s2: Option<[f64; 2]>,
+    /// Per-joint jerk limits, rad/s³: used by `timing = "smooth"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk_rad_s3: Option<[f64; 2]>,
 }
 
 impl Default for TrajectorySpec {
@@ -94,6 +98,7 @@ impl Default for TrajectorySpec {
             rate_hz: default_rate_hz(),
             max_velocity_rad_s: None,
             max_acceleration_rad_s2: None,
+            max_jerk_rad_s3: None,
         }
     }
 }
@@ -109,7 +114,9 @@ impl TrajectorySpec {
     pub fn validate(&self) -> Result<()> {
         positive("trajectory.duration_s", self.duration_s)?;
         positive("trajectory.rate_hz", self.rate_hz)?;
-        if self.timing != Timing::Limits && self.duration_s * self.rate_hz > MAX_SAMPLES {
+        if !matches!(self.timing, Timing::Limits | Timing::Smooth)
+            && self.duration_s * self.rate_hz > MAX_SAMPLES
+        {
             return Err(Error::Invalid {
                 field: "trajectory.rate_hz".into(),
                 problem: format!(
@@ -121,6 +128,7 @@ impl TrajectorySpec {
         for (name, limits) in [
             ("max_velocity_rad_s", self.max_velocity_rad_s),
             ("max_acceleration_rad_s2", self.max_acceleration_rad_s2),
+            ("max_jerk_rad_s3", self.max_jerk_rad_s3),
         ] {
             for (j, v) in limits.iter().flatten().enumerate() {
                 positive(format!("trajectory.{name}[{j}]"), *v)?;
@@ -143,7 +151,36 @@ impl TrajectorySpec {
                 });
             }
         }
+        if self.timing == Timing::Smooth {
+            for (name, given) in [
+                ("max_velocity_rad_s", self.max_velocity_rad_s.is_some()),
+                ("max_acceleration_rad_s2", self.max_acceleration_rad_s2.is_some()),
+                ("max_jerk_rad_s3", self.max_jerk_rad_s3.is_some()),
+            ] {
+                if !given {
+                    return Err(Error::Invalid {
+                        field: format!("trajectory.{name}"),
+                        problem:
+                            "is required when timing = \"smooth\" (a scene fills it from its plant's drive)"
+                                .into(),
+                    });
+                }
+            }
+            if self.profile == Profile::Linear {
+                return Err(Error::Invalid {
+                    field: "trajectory.profile".into(),
+                    problem:
+                        "timing = \"smooth\" has its own jerk-limited shape: leave profile at \"quintic\""
+                            .into(),
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// The jerk limits given (absent ones are infinite), rad/s³.
+    pub fn jerk_limits(&self) -> [f64; 2] {
+        self.max_jerk_rad_s3.unwrap_or([f64::INFINITY; 2])
     }
 
     /// The velocity and acceleration limits given (absent ones are infinite).

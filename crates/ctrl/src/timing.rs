@@ -12,6 +12,9 @@
 //!   [`MotionLimits`] (the joints of a segment share its time, so the slower joint sets it). For
 //!   a rest-to-rest quintic `T = maxⱼ max(15|Δqⱼ|/(8vⱼ), sqrt((10/√3)|Δqⱼ|/aⱼ))`. `D` is not used:
 //!   the trajectory lasts `ΣT`.
+//! - [`Timing::Smooth`]: one jerk-limited motion through all waypoints, at rest only at the start
+//!   and the goal (`smooth.rs`); it needs `max_velocity_rad_s`, `max_acceleration_rad_s2` and
+//!   `max_jerk_rad_s3`, and lasts as long as its motion.
 
 use serde::{Deserialize, Serialize};
 use twolink_kin::{JointMetric, JointPos};
@@ -32,6 +35,9 @@ pub enum Timing {
     Distance,
     /// The shortest times within the velocity and acceleration limits.
     Limits,
+    /// One motion through all the waypoints without stopping, continuous velocity and
+    /// acceleration, bounded jerk, (near) minimum time within the limits.
+    Smooth,
 }
 
 /// Per-joint velocity and acceleration magnitude limits. `f64::INFINITY` means "no limit".
@@ -67,7 +73,9 @@ impl Timing {
     /// `duration_s` is the total `D` (unused by [`Timing::Limits`]). For [`Timing::Limits`] with
     /// [`Profile::Linear`] only the velocity limits can be met (the linear profile's velocity
     /// steps at the ends); [`crate::TrajectorySpec::validate`] rejects that combination. A segment
-    /// that does not move gets 0 under `Distance` and `Limits`.
+    /// that does not move gets 0 under `Distance` and `Limits`. [`Timing::Smooth`] does not split
+    /// its time by segments (its blends span the waypoints, and it needs the jerk limit): here it
+    /// gets the `Limits` durations; [`crate::Trajectory::segment_durations_s`] has its own.
     ///
     /// ```
     /// use twolink_ctrl::{MotionLimits, Profile, Timing};
@@ -98,7 +106,7 @@ impl Timing {
                     vec![duration_s / n as f64; n]
                 }
             }
-            Timing::Limits => segments
+            Timing::Limits | Timing::Smooth => segments
                 .map(|w| {
                     let dq = w[1] - w[0];
                     (0..2)

@@ -9,6 +9,7 @@
 use twolink_kin::{JointPos, Vector2};
 
 use crate::error::{Error, Result};
+use crate::smooth::{Smooth, SmoothShape};
 use crate::spec::MAX_SAMPLES;
 use crate::{MotionLimits, Profile, Table, Timing, TrajectorySpec};
 
@@ -90,6 +91,8 @@ pub struct Trajectory {
     limits: MotionLimits,
     waypoints: Vec<JointPos>,
     segments: Vec<Segment>,
+    /// The motion of `timing = "smooth"` (which then owns [`Trajectory::sample`]).
+    smooth: Option<Smooth>,
 }
 
 impl Trajectory {
@@ -105,6 +108,36 @@ impl Trajectory {
     /// when a segment that moves gets so little time, or moves so far, that its velocity or
     /// acceleration is not a finite number (a `duration_s` of 1e-300 s, waypoints 1e308 rad apart).
     pub fn new(waypoints: &[JointPos], spec: &TrajectorySpec) -> Result<Self> {
+        Self::smooth(waypoints, spec, &SmoothShape::default())
+    }
+
+    /// As [`Trajectory::new`]; under `timing = "smooth"` with each interior corner blended as
+    /// `shape` says (the `plan` pipeline tightens the corners whose blend would meet an
+    /// obstacle). Other timings ignore `shape`.
+    ///
+    /// ```
+    /// use twolink_ctrl::{SmoothShape, Timing, Trajectory, TrajectorySpec};
+    /// use twolink_kin::JointPos;
+    /// let spec = TrajectorySpec {
+    ///     timing: Timing::Smooth,
+    ///     max_velocity_rad_s: Some([1.0, 1.0]),
+    ///     max_acceleration_rad_s2: Some([2.0, 2.0]),
+    ///     max_jerk_rad_s3: Some([10.0, 10.0]),
+    ///     ..TrajectorySpec::default()
+    /// };
+    /// let path = [JointPos::new(0.0, 0.0), JointPos::new(1.0, 0.0), JointPos::new(1.0, 1.0)];
+    /// let fast = Trajectory::new(&path, &spec).unwrap();
+    /// let tight = Trajectory::smooth(&path, &spec, &SmoothShape { corner_scale: vec![0.5] }).unwrap();
+    /// assert!(fast.duration_s() < tight.duration_s());
+    /// // at rest only at the ends: moving at the corner's passing time
+    /// let t = fast.segments()[0].end_s;
+    /// assert!(fast.sample(t).qd.norm() > 0.1);
+    /// assert_eq!(fast.sample(fast.duration_s()).q, path[2]);
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Trajectory::new`].
+    pub fn smooth(waypoints: &[JointPos], spec: &TrajectorySpec, shape: &SmoothShape) -> Result<Self> {
         spec.validate()?;
         if waypoints.len() < 2 {
             return Err(Error::TooFewWaypoints { count: waypoints.len() });
@@ -113,7 +146,12 @@ impl Trajectory {
             return Err(Error::NonFiniteWaypoint { index, q1: q.q1, q2: q.q2 });
         }
         let limits = spec.motion_limits();
-        let durations = spec.timing.segment_durations_s(waypoints, spec.duration_s, spec.profile, &limits);
+        let smooth = (spec.timing == Timing::Smooth)
+            .then(|| Smooth::new(waypoints, &limits, spec.jerk_limits(), shape));
+        let durations = match &smooth {
+            Some(s) => s.passing_times_s().windows(2).map(|w| w[1] - w[0]).collect(),
+            None => spec.timing.segment_durations_s(waypoints, spec.duration_s, spec.profile, &limits),
+        };
         let mut bounds = Vec::with_capacity(durations.len() + 1);
         bounds.push(0.0);
         for (i, t) in durations.iter().enumerate() {
@@ -145,8 +183,12 @@ impl Trajectory {
                 ),
             });
         }
+        if let Some(s) = &smooth {
+            // the passing times sum to the motion's end, not an ulp off
+            bounds[n] = s.duration_s();
+        }
         let duration_s = match spec.timing {
-            Timing::Limits => bounds[n],
+            Timing::Limits | Timing::Smooth => bounds[n],
             _ => spec.duration_s,
         };
         if duration_s * spec.rate_hz > MAX_SAMPLES {
@@ -166,6 +208,7 @@ impl Trajectory {
             limits,
             waypoints: waypoints.to_vec(),
             segments,
+            smooth,
         })
     }
 
@@ -173,6 +216,9 @@ impl Trajectory {
     /// at rest from [`Trajectory::motion_end_s`] on.
     #[inline]
     pub fn sample(&self, t_s: f64) -> Sample {
+        if let Some(s) = &self.smooth {
+            return s.sample(t_s);
+        }
         let Some(seg) = self.segment_at(t_s) else {
             return if t_s >= self.motion_end_s() {
                 Sample::at_rest(t_s, self.goal())
@@ -302,15 +348,29 @@ impl Trajectory {
         &self.limits
     }
 
-    /// The analytic peak `|q̇ⱼ|` of each segment, rad/s: `[[seg0 j1, seg0 j2], …]`.
+    /// The analytic peak `|q̇ⱼ|` of each segment, rad/s: `[[seg0 j1, seg0 j2], …]` (under
+    /// `smooth` timing, whose blends span the waypoints, the peak of the whole motion for every
+    /// segment).
     pub fn peak_velocities_rad_s(&self) -> Vec<[f64; 2]> {
-        self.segment_peaks(Profile::peak_velocity)
+        match &self.smooth {
+            Some(s) => vec![s.peaks().0; self.segments.len()],
+            None => self.segment_peaks(Profile::peak_velocity),
+        }
     }
 
     /// The analytic peak `|q̈ⱼ|` inside each segment, rad/s² (0 for the linear profile, see
-    /// [`Profile::peak_acceleration`]).
+    /// [`Profile::peak_acceleration`]; under `smooth` timing the peak of the whole motion).
     pub fn peak_accelerations_rad_s2(&self) -> Vec<[f64; 2]> {
-        self.segment_peaks(Profile::peak_acceleration)
+        match &self.smooth {
+            Some(s) => vec![s.peaks().1; self.segments.len()],
+            None => self.segment_peaks(Profile::peak_acceleration),
+        }
+    }
+
+    /// Under `smooth` timing, per waypoint, the time window `[start, end]` (seconds) in which the
+    /// motion blends near it and so leaves the straight segments; empty for other timings.
+    pub fn blend_windows_s(&self) -> Vec<[f64; 2]> {
+        self.smooth.as_ref().map_or_else(Vec::new, Smooth::blend_windows_s)
     }
 
     /// `peak(profile, Δq, T)` of each joint in each segment; 0 for a zero-length segment.

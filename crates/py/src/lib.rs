@@ -18,6 +18,7 @@
 //! | `Pid`, `step_metrics` (`control.rs`) | `twolink_ctrl::Pid`, `StepMetrics` |
 //! | `simulate` (`sim.rs`) | `twolink_sim::run` and `McapLog` |
 //! | `plan` (`plan.rs`) | `twolink::plan`, the `plan` binary's pipeline |
+//! | `step_test`, `identify`, `tune` (`tune.rs`) | `twolink_sim::step_test`, `twolink::control` (identification, tuning) |
 #![warn(missing_docs)]
 
 use pyo3::prelude::*;
@@ -34,6 +35,7 @@ mod roadmap;
 mod scene;
 mod sim;
 mod trajectory;
+mod tune;
 
 /// The extension module `twolink._twolink`; `twolink/__init__.py` re-exports it.
 #[pymodule]
@@ -53,5 +55,8 @@ fn _twolink(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::step_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(tune::step_test, m)?)?;
+    m.add_function(wrap_pyfunction!(tune::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     Ok(())
 }

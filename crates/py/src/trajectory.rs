@@ -61,7 +61,8 @@ impl Trajectory {
     /// segment a `profile`, sampled at `rate_hz`.
     #[new]
     #[pyo3(signature = (waypoints, *, duration_s = None, profile = "quintic", timing = "thesis", rate_hz = None,
-                        max_velocity_rad_s = None, max_acceleration_rad_s2 = None))]
+                        max_velocity_rad_s = None, max_acceleration_rad_s2 = None, max_jerk_rad_s3 = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         waypoints: &Bound<'_, PyAny>,
         duration_s: Option<&Bound<'_, PyAny>>,
@@ -70,6 +71,7 @@ impl Trajectory {
         rate_hz: Option<&Bound<'_, PyAny>>,
         max_velocity_rad_s: Option<&Bound<'_, PyAny>>,
         max_acceleration_rad_s2: Option<&Bound<'_, PyAny>>,
+        max_jerk_rad_s3: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Trajectory> {
         let w = waypoints_arg(waypoints)?;
         let d = TrajectorySpec::default();
@@ -83,6 +85,7 @@ impl Trajectory {
             rate_hz: rate_hz.map(|o| real(o, "rate_hz")).transpose()?.unwrap_or(d.rate_hz),
             max_velocity_rad_s: limits(max_velocity_rad_s, "max_velocity_rad_s")?,
             max_acceleration_rad_s2: limits(max_acceleration_rad_s2, "max_acceleration_rad_s2")?,
+            max_jerk_rad_s3: limits(max_jerk_rad_s3, "max_jerk_rad_s3")?,
         };
         guard(|| Ok(Trajectory { inner: CtrlTrajectory::new(&w, &spec)? }))
     }

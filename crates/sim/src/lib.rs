@@ -11,6 +11,13 @@
 //!   joint or none ([`JointControl::Free`]), optional feed-forward; returns the time series
 //!   [`Run`] (reference, measured and true angles, velocities, P/I/D terms and saturation,
 //!   torques, tip), whose [`Run::measured_path`] is the motion to check against obstacles.
+//! - [`PlantModel`] (`model.rs`): what a controller may know of the plant (drive gain, rotor
+//!   inertia, friction): the plant-aware feed-forward torque and the motion limits the drive can
+//!   deliver (the defaults of `timing = "smooth"`).
+//! - [`identify`] (`identify.rs`): the drive gain, rotor inertia, viscous and Coulomb friction and
+//!   breakaway torque of each joint from a logged run's commands and measured angles.
+//! - [`step_test`] (`step.rs`): the thesis' step test; [`tune`] (`tune.rs`): automatic tuning of
+//!   each joint's 2-DOF PID on the plant against step specs, with a robustness check.
 //! - [`McapLog`] (`log.rs`, `foxglove.rs`): the run as an MCAP file Foxglove replays.
 //!
 //! Units: radians, seconds, N·m; joint 1 is index 0. Time is simulated time from the start pose.
@@ -35,19 +42,27 @@
 
 mod error;
 pub mod foxglove;
+mod identify;
 mod log;
+mod model;
 mod params;
 mod plant;
 mod record;
 mod rk4;
 mod run;
 mod spec;
+mod step;
+mod tune;
 
 pub use error::{Error, Result};
+pub use identify::{IdentLog, Identified, JointIdent, MOVING_RAD_S, SMOOTHING_S, identify};
 pub use log::{LogCompression, LogOptions, LogSummary, McapLog, TOPICS, time_ns};
+pub use model::{COULOMB_SMOOTHING_RAD_S, DeliverableLimits, PlantModel};
 pub use params::{Drive, Encoder, Friction, Noise, PlantParams};
 pub use plant::{Actuation, Plant, PlantState};
 pub use record::{COLUMNS, Run, RunSample, TrackingErrors};
 pub use rk4::{integrate_rk4, rk4_step};
 pub use run::{JointControl, Reference, RunOptions, run};
 pub use spec::{DriveSpec, EncoderSpec, FrictionSpec, NoiseSpec, PlantPreset, PlantSpec};
+pub use step::{Other, step_metrics, step_test};
+pub use tune::{JointTune, StepSummary, TuneSpec, Tuned, WorstCase, plant_variants, tracking, tune};

@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod closed_loop;
+mod control;
 mod mcap_log;
 mod plant;
 mod plant_vs_rk4;

@@ -31,10 +31,13 @@ from ._twolink import (
     UnreachableError,
     __version__,
     check_path,
+    identify,
     plan,
     plan_grid,
     simulate,
     step_metrics,
+    step_test,
+    tune,
 )
 
 __all__ = [
@@ -54,8 +57,11 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "check_path",
+    "identify",
     "plan",
     "plan_grid",
     "simulate",
     "step_metrics",
+    "step_test",
+    "tune",
 ]

@@ -303,10 +303,11 @@ class Trajectory:
         *,
         duration_s: _Real | None = ...,
         profile: Literal["linear", "quintic"] = ...,
-        timing: Literal["thesis", "equal", "distance", "limits"] = ...,
+        timing: Literal["thesis", "equal", "distance", "limits", "smooth"] = ...,
         rate_hz: _Real | None = ...,
         max_velocity_rad_s: ArrayLike | None = ...,
         max_acceleration_rad_s2: ArrayLike | None = ...,
+        max_jerk_rad_s3: ArrayLike | None = ...,
     ) -> Trajectory: ...
     def table(self) -> dict[str, _F]:
         """Columns t_s, q1_rad, qd1_rad_s, qdd1_rad_s2, q2_rad, qd2_rad_s, qdd2_rad_s2."""
@@ -377,6 +378,24 @@ def simulate(
     seed: _Int | None = ...,
     mcap_path: _PathLike | None = ...,
 ) -> dict[str, _F]: ...
+def step_test(
+    joint: _Int,
+    target_rad: _Real,
+    *,
+    plant: Literal["lab", "real", "ideal"] | dict[str, Any] | None = ...,
+    gains: Literal["lab", "real", "sim"] | dict[str, Any] | _PathLike | None = ...,
+    other: Literal["held", "free"] = ...,
+    duration_s: _Real | None = ...,
+    arm: Arm | None = ...,
+) -> dict[str, _F]: ...
+def identify(log: _PathLike | dict[str, ArrayLike], *, arm: Arm | None = ...) -> dict[str, Any]: ...
+def tune(
+    scene_or_plant: _PathLike | Scene | Literal["lab", "real", "ideal"] | dict[str, Any] | None = ...,
+    *,
+    out_dir: _PathLike | None = ...,
+    overshoot_pct: _Real | None = ...,
+    settling_s: _Real | None = ...,
+) -> dict[str, Any]: ...
 def plan(
     scene: _PathLike | Scene,
     out_dir: _PathLike,

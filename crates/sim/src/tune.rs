@@ -1,0 +1,384 @@
+//! Automatic tuning of each joint's 2-DOF PID on the physics plant, against step-response specs
+//! (the thesis tuned by hand: "since the system had no transfer function, automatic tuning could
+//! not be done").
+//!
+//! Per joint, the thesis' step test ([`crate::step_test`]: 0 → π/4 for joint 1, 0 → π/2 for joint
+//! 2, the other joint held) is run on the plant itself (friction, stiction, drive clamp, encoder,
+//! noise), and a pattern search over `P, I, D, N, b, c` (logarithmic steps for the gains and `N`,
+//! linear in `[0, 1]` for the setpoint weights) minimises
+//!
+//! ```text
+//! cost = t_2% / T_spec + 4·(max(0, OS − 0.6·OS_spec) / OS_spec)² + IAE / (|step|·T_spec)
+//! ```
+//!
+//! (`t_2%` = 2·duration when the response never settles), with the output saturated at the
+//! drive's command limit and clamping anti-windup. The search starts from a pole placement on the
+//! joint's largest inertia (`P = Jω²/K`, `D = 2Jω/K`, `I = Pω/5`, `ω = 8/T_spec`), multiplies one
+//! gain at a time by a factor (2, then √2, …, down to 1.04) and keeps what lowers the cost;
+//! deterministic for a given plant (seeded noise).
+//!
+//! **Robustness.** The result is then stepped on the plant with each parameter of the drive and
+//! friction (drive gain, rotor inertia, viscous and Coulomb friction, breakaway torque, current
+//! loop lag) at ×0.7 and ×1.3 (both joints together), and with all of them at the slow and at the
+//! lively corner; when one overshoots beyond `robust_overshoot_pct`, the search runs again with
+//! the worst three variants' overshoot in the cost. The worst case is reported.
+//!
+//! Joint 2 is tuned first (with joint 1 held by the baseline gains), then joint 1 with joint 2
+//! held by its tuned gains.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
+use twolink_ctrl::{AntiWindup, PidParams, StepMetrics, Trajectory};
+use twolink_kin::Arm;
+
+use crate::{
+    Drive, Friction, JointControl, Other, PlantModel, PlantParams, Reference, Result, RunOptions,
+    TrackingErrors, run, step_test,
+};
+
+/// The specs of [`tune`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TuneSpec {
+    /// Largest overshoot of the nominal plant, percent (default 5).
+    pub overshoot_pct: f64,
+    /// 2 % settling time goal per joint, seconds (default 1.5 and 1.0).
+    pub settling_s: [f64; 2],
+    /// Step of each joint's test, radians (default π/4 and π/2, the thesis').
+    pub step_rad: [f64; 2],
+    /// Largest overshoot with the plant parameters varied, percent (default 10).
+    pub robust_overshoot_pct: f64,
+    /// Relative variation of the plant parameters for the robustness check (default 0.3).
+    pub variation: f64,
+}
+
+impl Default for TuneSpec {
+    fn default() -> Self {
+        Self {
+            overshoot_pct: 5.0,
+            settling_s: [1.5, 1.0],
+            step_rad: [FRAC_PI_4, FRAC_PI_2],
+            robust_overshoot_pct: 10.0,
+            variation: 0.3,
+        }
+    }
+}
+
+/// The step metrics the tuner reports (a serialisable subset of [`StepMetrics`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StepSummary {
+    /// Overshoot, percent of the step.
+    pub overshoot_pct: f64,
+    /// 2 % settling time, seconds (`None`: not settled within the run).
+    pub settling_time_2pct_s: Option<f64>,
+    /// 1 % settling time, seconds.
+    pub settling_time_1pct_s: Option<f64>,
+    /// 10–90 % rise time, seconds.
+    pub rise_time_s: Option<f64>,
+    /// Target − final measured value, radians.
+    pub steady_state_error_rad: f64,
+    /// Integral of the absolute error, rad·s.
+    pub iae: f64,
+}
+
+impl From<StepMetrics> for StepSummary {
+    fn from(m: StepMetrics) -> Self {
+        Self {
+            overshoot_pct: m.overshoot_pct,
+            settling_time_2pct_s: m.settling_time_2pct_s,
+            settling_time_1pct_s: m.settling_time_1pct_s,
+            rise_time_s: m.rise_time_s,
+            steady_state_error_rad: m.steady_state_error,
+            iae: m.iae,
+        }
+    }
+}
+
+/// The worst plant variant of the robustness check.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct WorstCase {
+    /// Which variant, e.g. `"coulomb ×1.3"`.
+    pub variant: String,
+    /// Its step metrics with the tuned gains.
+    pub metrics: StepSummary,
+}
+
+/// One joint's result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointTune {
+    /// The tuned parameters.
+    pub params: PidParams,
+    /// Their step metrics on the nominal plant.
+    pub metrics: StepSummary,
+    /// The baseline gains' metrics on the same plant and test.
+    pub baseline: StepSummary,
+    /// The worst overshoot over the plant variants.
+    pub worst: WorstCase,
+    /// Step runs the search made.
+    pub evaluations: usize,
+}
+
+/// The result of [`tune`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tuned {
+    /// Joint 1 and joint 2.
+    pub joints: [JointTune; 2],
+    /// The specs used.
+    pub spec: TuneSpec,
+}
+
+impl Tuned {
+    /// The tuned parameters of both joints.
+    pub fn params(&self) -> [PidParams; 2] {
+        [self.joints[0].params, self.joints[1].params]
+    }
+}
+
+/// The duration of joint `j`'s step runs: long enough to see the settling goal twice over.
+fn test_duration_s(spec: &TuneSpec, j: usize) -> f64 {
+    (2.5 * spec.settling_s[j]).max(2.0)
+}
+
+/// The plant variants of the robustness check: name and parameters.
+pub fn plant_variants(plant: &PlantParams, variation: f64) -> Vec<(String, PlantParams)> {
+    let lo = 1.0 - variation;
+    let hi = 1.0 + variation;
+    let mut out = Vec::new();
+    let scale = |f: &dyn Fn(&mut Drive, &mut Friction, f64), k: f64| {
+        let mut p = *plant;
+        let mut d = p.drive.unwrap_or_else(Drive::lab);
+        let mut fr = p.friction.unwrap_or_else(Friction::lab);
+        f(&mut d, &mut fr, k);
+        for j in 0..2 {
+            fr.breakaway_nm[j] = fr.breakaway_nm[j].max(fr.coulomb_nm[j]);
+        }
+        if p.drive.is_some() {
+            p.drive = Some(d);
+        }
+        if p.friction.is_some() {
+            p.friction = Some(fr);
+        }
+        p
+    };
+    type Knob = (&'static str, fn(&mut Drive, &mut Friction, f64));
+    let knobs: [Knob; 6] = [
+        ("drive gain", |d, _, k| d.torque_per_amp_nm = d.torque_per_amp_nm.map(|x| x * k)),
+        ("rotor inertia", |d, _, k| d.rotor_inertia_kg_m2 = d.rotor_inertia_kg_m2.map(|x| x * k)),
+        ("viscous", |_, f, k| f.viscous_nm_s_rad = f.viscous_nm_s_rad.map(|x| x * k)),
+        ("coulomb", |_, f, k| f.coulomb_nm = f.coulomb_nm.map(|x| x * k)),
+        ("breakaway", |_, f, k| f.breakaway_nm = f.breakaway_nm.map(|x| x * k)),
+        ("current lag", |d, _, k| d.current_time_constant_s *= k),
+    ];
+    for (name, f) in knobs {
+        for k in [lo, hi] {
+            out.push((format!("{name} ×{k}"), scale(&f, k)));
+        }
+    }
+    // the corners: every parameter against the controller, and every one for it
+    let all = |g: f64, r: f64| {
+        move |d: &mut Drive, f: &mut Friction, _k: f64| {
+            d.torque_per_amp_nm = d.torque_per_amp_nm.map(|x| x * g);
+            d.rotor_inertia_kg_m2 = d.rotor_inertia_kg_m2.map(|x| x * r);
+            f.viscous_nm_s_rad = f.viscous_nm_s_rad.map(|x| x * r);
+            f.coulomb_nm = f.coulomb_nm.map(|x| x * r);
+            f.breakaway_nm = f.breakaway_nm.map(|x| x * r);
+        }
+    };
+    out.push((format!("slow corner (gain ×{lo}, inertia and friction ×{hi})"), scale(&all(lo, hi), 1.0)));
+    out.push((format!("lively corner (gain ×{hi}, inertia and friction ×{lo})"), scale(&all(hi, lo), 1.0)));
+    out
+}
+
+struct Problem<'a> {
+    arm: &'a Arm,
+    joint: usize,
+    spec: &'a TuneSpec,
+    other: PidParams,
+    output_limit: f64,
+    /// Nominal plant first, then the variants whose overshoot enters the cost.
+    plants: Vec<PlantParams>,
+    evaluations: usize,
+}
+
+/// Search coordinates → parameters: `[ln P, ln I, ln D, ln N, b, c]`.
+fn params_of(x: &[f64; 6], limit: f64) -> PidParams {
+    PidParams {
+        p: x[0].exp(),
+        i: x[1].exp(),
+        d: x[2].exp(),
+        n: x[3].exp().min(1900.0),
+        b: x[4].clamp(0.0, 1.0),
+        c: x[5].clamp(0.0, 1.0),
+        output_min: -limit,
+        output_max: limit,
+        anti_windup: AntiWindup::Clamping,
+        ..PidParams::default()
+    }
+}
+
+impl Problem<'_> {
+    fn gains(&self, p: PidParams) -> [PidParams; 2] {
+        if self.joint == 0 { [p, self.other] } else { [self.other, p] }
+    }
+
+    fn metrics(&mut self, plant: &PlantParams, p: PidParams) -> Result<StepMetrics> {
+        self.evaluations += 1;
+        let (j, target) = (self.joint, self.spec.step_rad[self.joint]);
+        let run =
+            step_test(self.arm, plant, j, target, self.gains(p), Other::Held, test_duration_s(self.spec, j))?;
+        run.step_metrics(j, 0.0, target)
+    }
+
+    fn cost(&mut self, x: &[f64; 6]) -> Result<f64> {
+        let p = params_of(x, self.output_limit);
+        let (j, spec) = (self.joint, *self.spec);
+        let t_spec = spec.settling_s[j];
+        let plants = self.plants.clone();
+        let mut c = 0.0;
+        for (k, plant) in plants.iter().enumerate() {
+            let m = self.metrics(plant, p)?;
+            if k == 0 {
+                let settle = m.settling_time_2pct_s.unwrap_or(2.0 * test_duration_s(&spec, j));
+                let os = (m.overshoot_pct - 0.6 * spec.overshoot_pct).max(0.0) / spec.overshoot_pct;
+                c += settle / t_spec + 4.0 * os * os + m.iae / (spec.step_rad[j].abs() * t_spec);
+            } else {
+                let os =
+                    (m.overshoot_pct - 0.8 * spec.robust_overshoot_pct).max(0.0) / spec.robust_overshoot_pct;
+                c += 4.0 * os * os;
+            }
+        }
+        Ok(c)
+    }
+
+    /// Pattern search from `x` (see the module doc).
+    fn search(&mut self, mut x: [f64; 6]) -> Result<[f64; 6]> {
+        let mut best = self.cost(&x)?;
+        let mut step = std::f64::consts::LN_2;
+        while step > 0.04 {
+            let mut improved = false;
+            for i in 0..6 {
+                let delta = if i >= 4 { 0.36 * step } else { step };
+                for sign in [1.0, -1.0] {
+                    let mut y = x;
+                    y[i] += sign * delta;
+                    if i >= 4 {
+                        y[i] = y[i].clamp(0.0, 1.0);
+                        if y[i] == x[i] {
+                            continue;
+                        }
+                    }
+                    if i == 3 {
+                        y[3] = y[3].clamp(10f64.ln(), 1900f64.ln());
+                    }
+                    let c = self.cost(&y)?;
+                    if c < best {
+                        (best, x, improved) = (c, y, true);
+                        break;
+                    }
+                }
+            }
+            if !improved {
+                step *= std::f64::consts::FRAC_1_SQRT_2;
+            }
+        }
+        Ok(x)
+    }
+}
+
+/// Tunes both joints on `plant` (see the module doc); `baseline` are the gains to compare with
+/// (the thesis' lab gains) and hold joint 1 while joint 2 is tuned.
+///
+/// # Errors
+/// The runs' errors ([`run`]).
+pub fn tune(arm: &Arm, plant: &PlantParams, spec: &TuneSpec, baseline: [PidParams; 2]) -> Result<Tuned> {
+    let model = PlantModel::of(arm, plant);
+    let limit = if model.command_limit.is_finite() { model.command_limit } else { baseline[0].output_max };
+    let variants = plant_variants(plant, spec.variation);
+    let mut tuned = baseline;
+    let mut out: Vec<JointTune> = Vec::with_capacity(2);
+    for j in [1, 0] {
+        let mut problem = Problem {
+            arm,
+            joint: j,
+            spec,
+            other: tuned[1 - j],
+            output_limit: limit,
+            plants: vec![*plant],
+            evaluations: 0,
+        };
+        // pole placement on the largest inertia
+        let inertia = (0..=32)
+            .map(|k| {
+                let q2 = -std::f64::consts::PI + std::f64::consts::TAU * f64::from(k) / 32.0;
+                arm.mass_matrix(twolink_kin::JointPos::new(0.0, q2))[(j, j)]
+            })
+            .fold(0.0, f64::max)
+            + model.rotor_inertia_kg_m2[j];
+        let w = 8.0 / spec.settling_s[j];
+        let k = model.torque_per_unit_nm[j];
+        let p0 = inertia * w * w / k;
+        let x0 = [p0.ln(), (p0 * w / 5.0).ln(), (2.0 * inertia * w / k).ln(), 100f64.ln(), 1.0, 0.0];
+        let mut x = problem.search(x0)?;
+        let mut params = params_of(&x, limit);
+        let mut worst = worst_case(&mut problem, &variants, params)?;
+        if worst.0[0].1 > spec.robust_overshoot_pct {
+            problem.plants.extend(worst.0.iter().take(3).map(|(i, _)| variants[*i].1));
+            x = problem.search(x)?;
+            params = params_of(&x, limit);
+            worst = worst_case(&mut problem, &variants, params)?;
+        }
+        let metrics = problem.metrics(plant, params)?.into();
+        let baseline_metrics = problem.metrics(plant, baseline[j])?.into();
+        let (i, _) = worst.0[0];
+        out.push(JointTune {
+            params,
+            metrics,
+            baseline: baseline_metrics,
+            worst: WorstCase { variant: variants[i].0.clone(), metrics: worst.1 },
+            evaluations: problem.evaluations,
+        });
+        tuned[j] = params;
+    }
+    let (j2, j1) = (out.remove(0), out.remove(0));
+    Ok(Tuned { joints: [j1, j2], spec: *spec })
+}
+
+/// The variants sorted by overshoot (worst first), and the worst one's metrics.
+#[allow(clippy::type_complexity)]
+fn worst_case(
+    problem: &mut Problem<'_>,
+    variants: &[(String, PlantParams)],
+    params: PidParams,
+) -> Result<(Vec<(usize, f64)>, StepSummary)> {
+    let mut all = Vec::with_capacity(variants.len());
+    let mut metrics = Vec::with_capacity(variants.len());
+    for (i, (_, v)) in variants.iter().enumerate() {
+        let m = problem.metrics(v, params)?;
+        all.push((i, m.overshoot_pct));
+        metrics.push(m);
+    }
+    all.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let worst = metrics[all[0].0].into();
+    Ok((all, worst))
+}
+
+/// Tracking of `reference` with `gains` on `plant` (the tuner's check on the scene's path):
+/// max and RMS errors of the run.
+///
+/// # Errors
+/// [`run`]'s errors.
+pub fn tracking(
+    arm: &Arm,
+    plant: &PlantParams,
+    reference: &Trajectory,
+    gains: [PidParams; 2],
+    feedforward: bool,
+) -> Result<TrackingErrors> {
+    let opts = RunOptions {
+        duration_s: reference.duration_s().max(plant.step_s),
+        feedforward,
+        ..RunOptions::default()
+    };
+    let joints = [JointControl::Pid(gains[0]), JointControl::Pid(gains[1])];
+    let out = run(arm, plant, &Reference::Trajectory(reference.clone()), joints, &opts, None)?;
+    Ok(out.tracking_errors(arm))
+}

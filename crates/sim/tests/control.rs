@@ -1,0 +1,155 @@
+//! Identification, the plant model and tuning against independent references: plants of known
+//! parameters (the truth the fit must recover), the inverse dynamics of kin, the step test's
+//! metrics.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
+use twolink_ctrl::{PidParams, Trajectory, TrajectorySpec};
+use twolink_kin::{Arm, JointPos};
+use twolink_sim::{
+    Drive, Friction, IdentLog, JointControl, Other, PlantModel, PlantParams, Reference, RunOptions, identify,
+    run, step_test,
+};
+
+/// The thesis' test path (SPEC §5), timed as the thesis did: three segments, each ending at rest
+/// (so every waypoint has a stuck phase and a slip).
+fn excitation() -> Trajectory {
+    let path = [
+        JointPos::from_degrees(0.0, 0.0),
+        JointPos::from_degrees(60.0, -70.0),
+        JointPos::from_degrees(-20.0, 50.0),
+        JointPos::from_degrees(30.0, -20.0),
+    ];
+    Trajectory::new(&path, &TrajectorySpec::default()).unwrap()
+}
+
+fn log_of(plant: &PlantParams) -> IdentLog {
+    let arm = Arm::lab();
+    let joints = [JointControl::Pid(PidParams::lab(0)), JointControl::Pid(PidParams::lab(1))];
+    let out =
+        run(&arm, plant, &Reference::Trajectory(excitation()), joints, &RunOptions::default(), None).unwrap();
+    let mut log = IdentLog::default();
+    for s in &out.samples {
+        log.t_s.push(s.t_s);
+        for j in 0..2 {
+            log.q_meas_rad[j].push(s.measured[j]);
+            log.command[j].push(s.command[j]);
+        }
+    }
+    log
+}
+
+/// `(name, plant)`: the lab plant with one parameter (both joints) scaled.
+fn scaled(name: &str, k: f64, seed: u64) -> PlantParams {
+    let mut p = PlantParams::lab();
+    let mut d = Drive::lab();
+    let mut f = Friction::lab();
+    match name {
+        "drive gain" => d.torque_per_amp_nm = d.torque_per_amp_nm.map(|x| x * k),
+        "rotor inertia" => d.rotor_inertia_kg_m2 = d.rotor_inertia_kg_m2.map(|x| x * k),
+        "viscous" => f.viscous_nm_s_rad = f.viscous_nm_s_rad.map(|x| x * k),
+        "coulomb" => {
+            f.coulomb_nm = f.coulomb_nm.map(|x| x * k);
+            for j in 0..2 {
+                f.breakaway_nm[j] = f.breakaway_nm[j].max(f.coulomb_nm[j]);
+            }
+        }
+        "breakaway" => {
+            for j in 0..2 {
+                f.breakaway_nm[j] = (f.breakaway_nm[j] * k).max(f.coulomb_nm[j]);
+            }
+        }
+        _ => {}
+    }
+    p.drive = Some(d);
+    p.friction = Some(f);
+    if let Some(n) = p.noise.as_mut() {
+        n.seed = seed;
+    }
+    p
+}
+
+#[test]
+fn identification_recovers_known_plants_within_ten_percent() {
+    let arm = Arm::lab();
+    let mut cases = vec![("nominal", 1.0)];
+    for name in ["drive gain", "rotor inertia", "viscous", "coulomb", "breakaway"] {
+        cases.push((name, 0.7));
+        cases.push((name, 1.3));
+    }
+    let mut worst = (0.0f64, String::new());
+    for (i, (name, k)) in cases.iter().enumerate() {
+        let plant = scaled(name, *k, 11 + i as u64);
+        let id = identify(&arm, &log_of(&plant)).unwrap();
+        let truth = PlantModel::of(&arm, &plant);
+        let f = plant.friction.unwrap();
+        for j in 0..2 {
+            let got = id.joints[j];
+            let pairs = [
+                ("drive gain", got.torque_per_unit_nm, truth.torque_per_unit_nm[j]),
+                ("rotor inertia", got.rotor_inertia_kg_m2, truth.rotor_inertia_kg_m2[j]),
+                ("viscous", got.viscous_nm_s_rad, truth.viscous_nm_s_rad[j]),
+                ("coulomb", got.coulomb_nm, truth.coulomb_nm[j]),
+            ];
+            // the breakaway is read off the slips: a lower bound reached, not a 10 % estimate
+            // (docs/control.md, "Identification")
+            let b = got.breakaway_nm.unwrap();
+            assert!(
+                b >= got.coulomb_nm && b < 3.0 * f.breakaway_nm[j],
+                "{name} ×{k}, joint {}: breakaway {b}",
+                j + 1
+            );
+            for (what, g, t) in pairs {
+                // joint 1's rotor inertia is 3.5 % of its inertia: 1 % of error in the drive gain
+                // moves it by 30 %; it is held to 15 % (docs/control.md)
+                let rel = (g - t).abs() / t / if j == 0 && what == "rotor inertia" { 1.5 } else { 1.0 };
+                if !(rel <= worst.0) {
+                    worst = (rel, format!("{name} ×{k}, joint {}: {what} {g} vs {t}", j + 1));
+                }
+            }
+        }
+    }
+    assert!(worst.0 <= 0.10, "worst relative error {:.3}: {}", worst.0, worst.1);
+}
+
+#[test]
+fn plant_model_torque_is_kin_plus_the_drive_terms() {
+    let arm = Arm::lab();
+    let m = PlantModel::of(&arm, &PlantParams::lab());
+    let s = twolink_ctrl::Sample {
+        t_s: 0.0,
+        q: JointPos::new(0.3, -1.1),
+        qd: twolink_kin::Vector2::new(-0.4, 0.9),
+        qdd: twolink_kin::Vector2::new(1.5, -2.0),
+    };
+    let rigid = arm.inverse_dynamics(s.q, s.qd, s.qdd);
+    let tau = m.torque_nm(&s);
+    let d = Drive::lab();
+    let f = Friction::lab();
+    for j in 0..2 {
+        let extra = d.rotor_inertia_kg_m2[j] * s.qdd[j]
+            + f.viscous_nm_s_rad[j] * s.qd[j]
+            + f.coulomb_nm[j] * (s.qd[j] / twolink_sim::COULOMB_SMOOTHING_RAD_S).tanh();
+        assert!((tau[j] - rigid[j] - extra).abs() < 1e-12);
+        assert!((m.command(&s)[j] * d.torque_per_unit_nm()[j] - tau[j]).abs() < 1e-12);
+    }
+    // the ideal plant's model is kin's rigid arm
+    let ideal = PlantModel::of(&arm, &PlantParams::ideal());
+    assert_eq!(ideal.torque_nm(&s), rigid);
+}
+
+#[test]
+fn step_test_matches_a_hand_built_step_run() {
+    let arm = Arm::lab();
+    let gains = [PidParams::lab(0), PidParams::lab(1)];
+    let a = step_test(&arm, &PlantParams::lab(), 0, FRAC_PI_4, gains, Other::Free, 2.0).unwrap();
+    let reference = Reference::Step { from: JointPos::ZERO, to: JointPos::new(FRAC_PI_4, 0.0), at_s: 0.0 };
+    let joints = [JointControl::Pid(gains[0]), JointControl::Free];
+    let opts = RunOptions { duration_s: 2.0, ..RunOptions::default() };
+    let b = run(&arm, &PlantParams::lab(), &reference, joints, &opts, None).unwrap();
+    assert_eq!(a, b);
+    assert!(step_test(&arm, &PlantParams::lab(), 2, 1.0, gains, Other::Held, 1.0).is_err());
+    // the free joint 2 gets no command
+    assert!(a.samples.iter().all(|s| s.command[1] == 0.0));
+    let _ = FRAC_PI_2;
+}
