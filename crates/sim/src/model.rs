@@ -132,7 +132,7 @@ impl PlantModel {
     /// Motion limits the drive can follow (the defaults of `timing = "smooth"`): per joint, the
     /// velocity at which viscous friction takes 20 % of the peak torque (at most π/2 rad/s), the
     /// acceleration that 60 % of the peak torque gives after friction at that velocity, against
-    /// the largest inertia plus the coupling to the other joint at its own limit, and the jerk
+    /// the largest inertia plus the largest coupling `|M12|`, and the jerk
     /// that reaches it in 0.15 s. Without a drive (the ideal plant) the peak torque is the lab
     /// drive's.
     ///
@@ -160,11 +160,8 @@ impl PlantModel {
             (MOTION_SHARE * peak[j] - self.coulomb_nm[j] - self.viscous_nm_s_rad[j] * v[j])
                 .max(0.05 * peak[j])
         });
-        // a_j·m_j + c·a_other ≤ room_j: with a_j = room_j/m_j first, then shrink for the coupling
-        let mut a: [f64; 2] = std::array::from_fn(|j| room[j] / m[j]);
-        for _ in 0..20 {
-            a = std::array::from_fn(|j| room[j] / (m[j] + c * a[1 - j] / a[j].max(1e-9)));
-        }
+        // the joint's own inertia plus the coupling to the other joint accelerating alike
+        let a: [f64; 2] = std::array::from_fn(|j| room[j] / (m[j] + c));
         DeliverableLimits {
             max_velocity_rad_s: v,
             max_acceleration_rad_s2: a,
