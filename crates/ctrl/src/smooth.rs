@@ -203,10 +203,9 @@ impl Smooth {
         let top: Vec<f64> = (0..n)
             .map(|i| {
                 let mut c = f64::INFINITY;
-                for j in 0..2 {
-                    let d = delta[i][j].abs();
-                    if d > 0.0 {
-                        c = c.min(limits.max_velocity_rad_s[j] / d);
+                for (d, v) in delta[i].iter().zip(limits.max_velocity_rad_s) {
+                    if d.abs() > 0.0 {
+                        c = c.min(v / d.abs());
                     }
                 }
                 if c.is_finite() { c * seg_cap[i] } else { 0.0 }
@@ -324,7 +323,7 @@ impl Smooth {
     /// The reference at `t_s`: the start before 0 (and for NaN), the goal from the end on.
     #[inline]
     pub(crate) fn sample(&self, t_s: f64) -> Sample {
-        if !(t_s > 0.0) || self.blends.is_empty() {
+        if t_s.is_nan() || t_s <= 0.0 || self.blends.is_empty() {
             return Sample::at_rest(t_s, self.start);
         }
         if t_s >= self.duration_s {

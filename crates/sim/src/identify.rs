@@ -202,7 +202,7 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
         // a reversal anywhere in the window: the smoothed sign is not the sign of the smoothed
         // velocity there
         let slow_near: Vec<bool> = {
-            let slow: Vec<bool> = qd[j].iter().map(|v| !(v.abs() >= MOVING_RAD_S)).collect();
+            let slow: Vec<bool> = qd[j].iter().map(|v| v.is_nan() || v.abs() < MOVING_RAD_S).collect();
             let mut out = vec![false; n];
             let mut last: Option<usize> = None;
             for k in 0..n {
@@ -265,8 +265,8 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
         let lead = (0.003 / h).round().max(1.0) as usize;
         let mut estimates = Vec::new();
         let mut start = None;
-        for k in 0..n {
-            match (stuck[k], start) {
+        for (k, &stuck_k) in stuck.iter().enumerate() {
+            match (stuck_k, start) {
                 (true, None) => start = Some(k),
                 (false, Some(s)) => {
                     if k - s >= min_len {

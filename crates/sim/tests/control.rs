@@ -103,7 +103,7 @@ fn identification_recovers_known_plants_within_ten_percent() {
                 // joint 1's rotor inertia is 3.5 % of its inertia: 1 % of error in the drive gain
                 // moves it by 30 %; it is held to 15 % (docs/control.md)
                 let rel = (g - t).abs() / t / if j == 0 && what == "rotor inertia" { 1.5 } else { 1.0 };
-                if !(rel <= worst.0) {
+                if rel.is_nan() || rel > worst.0 {
                     worst = (rel, format!("{name} ×{k}, joint {}: {what} {g} vs {t}", j + 1));
                 }
             }
