@@ -74,30 +74,6 @@ fn main() -> twolink_sim::Result<()> {
                 log.command[j].push(s.command[j]);
             }
         }
-        if let Some(dump) = std::env::var_os("IDENT_DUMP") {
-            use std::io::Write;
-            let mut w =
-                std::io::BufWriter::new(std::fs::File::create(dump).map_err(|e| {
-                    twolink_sim::Error::Invalid { field: "dump".into(), problem: e.to_string() }
-                })?);
-            for s in &out.samples {
-                let _ = writeln!(
-                    w,
-                    "{},{},{},{},{},{},{},{},{},{},{}",
-                    s.t_s,
-                    s.q.q1,
-                    s.q.q2,
-                    s.qd.x,
-                    s.qd.y,
-                    s.command[0],
-                    s.command[1],
-                    s.measured.q1,
-                    s.measured.q2,
-                    s.torque_nm.x,
-                    s.torque_nm.y
-                );
-            }
-        }
         let t0 = std::time::Instant::now();
         let id = identify(&arm, &log)?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
