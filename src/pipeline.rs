@@ -265,7 +265,7 @@ fn compute_with(
             Err(_) => None,
             Ok(path) => {
                 let t = Instant::now();
-                let (timed, traj_summary) = time_path(scene, checker, k, path)?;
+                let (timed, traj_summary) = time_path(scene, &cspace, k, path)?;
                 s.trajectory = Some(traj_summary);
                 timing.trajectory += ms(t);
                 let run = if options.simulate {
@@ -500,18 +500,26 @@ pub fn query_summary(k: usize, q: &Query, answer: &Answer, plan_ms: f64) -> Quer
 /// [`Error::Trajectory`] if ctrl cannot time the path.
 pub fn time_path(
     scene: &Scene,
-    checker: &Checker,
+    cspace: &CSpace,
     k: usize,
     path: &PathPlan,
 ) -> Result<(Followed, TrajectorySummary)> {
+    let checker = cspace.checker();
     // a query whose start and goal coincide is answered by one waypoint; ctrl times paths of two
     // or more, so the reference holds that pose
     let timed = match path.waypoints[..] {
         [q] => vec![q, q],
         _ => path.waypoints.clone(),
     };
-    let trajectory = Trajectory::new(&timed, &scene.spec.trajectory)
-        .map_err(|error| Error::Trajectory { query: k, error })?;
+    // smooth timing: every blend certified free, corners tightened where needed
+    let (trajectory, sweep) = crate::sweep_check::certified_trajectory(
+        &timed,
+        &scene.spec.trajectory,
+        &scene.arm,
+        cspace,
+        &scene.obstacles,
+    )
+    .map_err(|error| Error::Trajectory { query: k, error })?;
     let table = trajectory.table();
     let torque = TorqueProfile::from_table(&scene.arm, &table);
     let limit_violation =
@@ -529,6 +537,8 @@ pub fn time_path(
         peak_torque_nm: torque.peak_nm,
         min_clearance_m: clearance.map(|c| c.0),
         limit_violation,
+        corner_scale: (scene.spec.trajectory.timing == twolink_ctrl::Timing::Smooth)
+            .then_some(sweep.corner_scale),
     };
     Ok((Followed { trajectory, table, torque, run: None }, summary))
 }
@@ -737,6 +747,18 @@ fn draw_figures(
 pub fn plan_file(scene_path: impl AsRef<Path>, out_dir: impl AsRef<Path>) -> Result<Summary> {
     let scene = Scene::from_toml(scene_path)?;
     plan(&scene, out_dir.as_ref(), &Options::default(), &mut ())
+}
+
+/// The first query's path of `scene` timed as [`plan`] times it (smooth blends certified), if it
+/// has one; for `plan tune`'s tracking check.
+pub(crate) fn first_path_trajectory(scene: &Scene) -> Option<Trajectory> {
+    let q = scene.queries.first()?;
+    let cspace = build_cspace(scene).ok()?;
+    let mut roadmap =
+        if uses_roadmap(&scene.search) { Some(build_roadmap(scene, &cspace, None).ok()?) } else { None };
+    let mut rng = query_rng(&scene.spec.roadmap);
+    let path = answer_query(scene, &cspace, roadmap.as_mut(), &mut rng, q).path.ok()?;
+    time_path(scene, &cspace, 0, &path).ok().map(|(f, _)| f.trajectory)
 }
 
 fn ms(t: Instant) -> f64 {

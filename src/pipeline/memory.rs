@@ -95,7 +95,7 @@ pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result
             Err(_) => None,
             Ok(path) => {
                 let t = Instant::now();
-                let (timed, traj_summary) = time_path(scene, checker, k, path)?;
+                let (timed, traj_summary) = time_path(scene, cspace, k, path)?;
                 s.trajectory = Some(traj_summary);
                 timing.trajectory += ms(t);
                 let run = if simulate_runs {

@@ -31,11 +31,14 @@ from ._twolink import (
     UnreachableError,
     __version__,
     check_path,
+    identify,
     plan,
     plan_grid,
     plan_query,
     simulate,
     step_metrics,
+    step_test,
+    tune,
 )
 
 __all__ = [
@@ -55,9 +58,12 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "check_path",
+    "identify",
     "plan",
     "plan_grid",
     "plan_query",
     "simulate",
     "step_metrics",
+    "step_test",
+    "tune",
 ]
