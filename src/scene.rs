@@ -223,8 +223,10 @@ impl Scene {
                 ),
             ));
         }
-        // with a drive the controller's output is a drive command; without one, torque per unit
-        let output_gain = if plant.drive.is_some() { [1.0, 1.0] } else { torque_per_unit };
+        // the plant says what a unit of controller output commands (an error if the field cannot apply)
+        let output_gain = plant
+            .command_per_output(spec.control.output_to_torque_nm.map(|_| torque_per_unit))
+            .map_err(|e| sim_error(&source, &e))?;
         let mut queries = Vec::with_capacity(spec.queries.len());
         for (k, q) in spec.queries.iter().enumerate() {
             let query = q.validate(&arm).map_err(|(field, message)| {

@@ -89,6 +89,11 @@ bad!(
     Some("[plant]\npreset = \"lab\"\n[plant.drive]\ncommand_limit = 2.0\n"),
     &["--plant", "ideal"]
 );
+// the lab plant's drive converts the controller output: a torque factor cannot apply
+bad!(
+    output_to_torque_with_a_drive,
+    Some("[control]\noutput_to_torque_nm = [2.0, 2.0]\n[plant]\npreset = \"lab\"\n")
+);
 bad!(roadmap_field, Some("[roadmap]\nneighbors = 0\n"));
 bad!(search_field, Some("[search]\nmethod = \"random-walk\"\nwalks = 0\n"));
 bad!(

@@ -1,9 +1,15 @@
-//! Both joints' controllers together: one [`Pid`] per joint plus the optional computed-torque
-//! feed-forward, stepped once per sample time by a plant simulation.
+//! Both joints' controllers together: one [`Pid`] per controlled joint (a joint may be left
+//! free) plus the optional computed-torque feed-forward, stepped once per sample time. This is
+//! the control law of every closed loop: `twolink-sim`'s `run` steps it, nothing re-implements it.
 //!
-//! `τⱼ = output_to_torque_nmⱼ · uⱼ + τ_ff,ⱼ`, with `uⱼ` joint j's (saturated) PID output and
-//! `τ_ff = M(q_r)·q̈_r + C(q_r, q̇_r)·q̇_r` from the reference sample (0 when feed-forward is off).
-//! The saturation applies to the PID output only, as in the thesis' blocks.
+//! The output is the plant's **command**, in the plant's units:
+//! `cmdⱼ = output_gainⱼ · uⱼ + τ_ff,ⱼ / torque_per_commandⱼ` (0 for a free joint), with `uⱼ` joint
+//! j's (saturated) PID output and `τ_ff = M(q_r)·q̈_r + C(q_r, q̇_r)·q̇_r` from the reference sample
+//! (0 when feed-forward is off). `output_gain` is the command per unit of PID output and
+//! `torque_per_command_nm` the torque one unit of command stands for: both are the plant's to say
+//! (`twolink-sim`'s `PlantParams::command_per_output` and `torque_per_command_nm`). A plant
+//! commanded in N·m has `torque_per_command_nm = 1`, so `cmd = τ = k·u + τ_ff`. The saturation
+//! applies to the PID output only, as in the thesis' blocks.
 
 use twolink_kin::{Arm, JointPos, Vector2};
 
@@ -11,14 +17,25 @@ use crate::error::Result;
 use crate::{Pid, PidOutput, PidParams, Sample, feedforward};
 use twolink_kin::param::finite;
 
+/// How one joint is driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointControl {
+    /// Closed loop with these PID parameters.
+    Pid(PidParams),
+    /// No controller: zero command (the joint moves only as the other one swings it).
+    Free,
+}
+
 /// What one controller step produced for both joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlOutput {
-    /// The joint torques to apply, N·m.
+    /// The command to send to the plant, in its units (N·m for a plant commanded in torque).
+    pub command: [f64; 2],
+    /// The joint torques the command stands for (`torque_per_command_nm · command`), N·m.
     pub torque_nm: Vector2,
     /// Each joint's PID output and terms.
     pub feedback: [PidOutput; 2],
-    /// The feed-forward torques included in `torque_nm` (zero when off), N·m.
+    /// The feed-forward torques (zero when off), N·m; a free joint does not apply its own.
     pub feedforward_nm: Vector2,
 }
 
@@ -26,90 +43,120 @@ pub struct ControlOutput {
 /// [`crate::ControlSpec::build`] or directly with [`Controller::new`].
 ///
 /// ```
-/// use twolink_ctrl::{Controller, PidParams, Sample};
+/// use twolink_ctrl::{Controller, JointControl, PidParams, Sample};
 /// use twolink_kin::{Arm, JointPos, Vector2};
-/// let mut c = Controller::new([PidParams::sim(0), PidParams::sim(1)], 0.001, [1.0, 1.0], true, Arm::sim()).unwrap();
+/// let joints = [JointControl::Pid(PidParams::sim(0)), JointControl::Pid(PidParams::sim(1))];
+/// // a plant commanded in N·m: one unit of command is 1 N·m
+/// let mut c = Controller::new(joints, 0.001, [1.0, 1.0], [1.0, 1.0], true, Arm::sim()).unwrap();
 /// let reference = Sample { t_s: 0.0, q: JointPos::new(0.1, 0.0), qd: Vector2::zeros(), qdd: Vector2::new(1.0, 0.0) };
 /// let out = c.step(&reference, JointPos::new(0.1, 0.0));
 /// // measured on the reference: no feedback, the torque is the feed-forward
 /// assert_eq!(out.feedback[0].u, 0.0);
 /// assert_eq!(out.torque_nm, Arm::sim().inverse_dynamics(reference.q, reference.qd, reference.qdd));
+/// assert_eq!(out.command, [out.torque_nm.x, out.torque_nm.y]);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
-    pids: [Pid; 2],
-    output_to_torque_nm: [f64; 2],
+    pids: [Option<Pid>; 2],
+    output_gain: [f64; 2],
+    torque_per_command_nm: [f64; 2],
     feedforward: bool,
     model: Arm,
 }
 
 impl Controller {
-    /// Two controllers stepping every `sample_time_s`; `output_to_torque_nm` converts each PID
-    /// output to N·m; with `feedforward` the computed torque of `model` is added.
+    /// Two joints stepping every `sample_time_s`; `output_gain` is the plant command per unit
+    /// of PID output, `torque_per_command_nm` the torque one unit of command stands for (it
+    /// converts the feed-forward into command units); with `feedforward` the computed torque of
+    /// `model` is added.
     ///
     /// # Errors
-    /// As [`Pid::new`] (fields named `joint<j>.<field>`), or [`crate::Error::NonFinite`] for a
-    /// non-finite torque factor.
+    /// As [`Pid::new`] (fields named `joint<j>.<field>`), or [`crate::Error::NonFinite`] /
+    /// [`crate::Error::OutOfRange`] for a non-finite gain or a torque per command that is not
+    /// finite and positive.
     pub fn new(
-        params: [PidParams; 2],
+        joints: [JointControl; 2],
         sample_time_s: f64,
-        output_to_torque_nm: [f64; 2],
+        output_gain: [f64; 2],
+        torque_per_command_nm: [f64; 2],
         feedforward: bool,
         model: Arm,
     ) -> Result<Self> {
-        for (j, p) in params.iter().enumerate() {
-            p.check(sample_time_s, &|f| format!("joint{}.{f}", j + 1))?;
-            finite(format!("output_to_torque_nm[{j}]"), output_to_torque_nm[j])?;
+        for j in 0..2 {
+            if let JointControl::Pid(p) = &joints[j] {
+                p.check(sample_time_s, &|f| format!("joint{}.{f}", j + 1))?;
+            }
+            finite(format!("output_gain[{j}]"), output_gain[j])?;
+            twolink_kin::param::positive(format!("torque_per_command_nm[{j}]"), torque_per_command_nm[j])?;
         }
-        Ok(Self::from_checked(params, sample_time_s, output_to_torque_nm, feedforward, model))
+        Ok(Self::from_checked(joints, sample_time_s, output_gain, torque_per_command_nm, feedforward, model))
     }
 
     pub(crate) fn from_checked(
-        params: [PidParams; 2],
+        joints: [JointControl; 2],
         sample_time_s: f64,
-        output_to_torque_nm: [f64; 2],
+        output_gain: [f64; 2],
+        torque_per_command_nm: [f64; 2],
         feedforward: bool,
         model: Arm,
     ) -> Self {
-        let pids =
-            [Pid::new_unchecked(params[0], sample_time_s), Pid::new_unchecked(params[1], sample_time_s)];
-        Self { pids, output_to_torque_nm, feedforward, model }
+        let pids = joints.map(|c| match c {
+            JointControl::Pid(p) => Some(Pid::new_unchecked(p, sample_time_s)),
+            JointControl::Free => None,
+        });
+        Self { pids, output_gain, torque_per_command_nm, feedforward, model }
     }
 
     /// One sample: the reference (from [`crate::Trajectory::sample`]) and the measured joint
-    /// angles in, the joint torques out.
+    /// angles in, the plant command out.
     #[inline]
     pub fn step(&mut self, reference: &Sample, measured: JointPos) -> ControlOutput {
-        let feedback =
-            [self.pids[0].step(reference.q.q1, measured.q1), self.pids[1].step(reference.q.q2, measured.q2)];
+        let mut feedback = [PidOutput::default(); 2];
+        for (j, pid) in self.pids.iter_mut().enumerate() {
+            if let Some(pid) = pid {
+                feedback[j] = pid.step(reference.q[j], measured[j]);
+            }
+        }
         let feedforward_nm =
             if self.feedforward { feedforward(&self.model, reference) } else { Vector2::zeros() };
+        let command: [f64; 2] = std::array::from_fn(|j| {
+            if self.pids[j].is_some() {
+                self.output_gain[j] * feedback[j].u + feedforward_nm[j] / self.torque_per_command_nm[j]
+            } else {
+                0.0
+            }
+        });
         let torque_nm = Vector2::new(
-            self.output_to_torque_nm[0] * feedback[0].u,
-            self.output_to_torque_nm[1] * feedback[1].u,
-        ) + feedforward_nm;
-        ControlOutput { torque_nm, feedback, feedforward_nm }
+            self.torque_per_command_nm[0] * command[0],
+            self.torque_per_command_nm[1] * command[1],
+        );
+        ControlOutput { command, torque_nm, feedback, feedforward_nm }
     }
 
     /// Resets both PIDs to their initial conditions.
     pub fn reset(&mut self) {
-        self.pids.iter_mut().for_each(Pid::reset);
+        self.pids.iter_mut().flatten().for_each(Pid::reset);
     }
 
-    /// Joint `j`'s controller (0 or 1).
+    /// Joint `j`'s controller (0 or 1); `None` for a free joint.
     ///
     /// # Panics
     /// If `joint` is not 0 or 1.
-    pub fn pid(&self, joint: usize) -> &Pid {
-        &self.pids[joint]
+    pub fn pid(&self, joint: usize) -> Option<&Pid> {
+        self.pids[joint].as_ref()
     }
 
-    /// Joint `j`'s controller, mutable (e.g. to [`Pid::set_state`]).
+    /// Joint `j`'s controller, mutable (e.g. to [`Pid::set_state`]); `None` for a free joint.
     ///
     /// # Panics
     /// If `joint` is not 0 or 1.
-    pub fn pid_mut(&mut self, joint: usize) -> &mut Pid {
-        &mut self.pids[joint]
+    pub fn pid_mut(&mut self, joint: usize) -> Option<&mut Pid> {
+        self.pids[joint].as_mut()
+    }
+
+    /// Which joints have a controller.
+    pub fn controlled(&self) -> [bool; 2] {
+        [self.pids[0].is_some(), self.pids[1].is_some()]
     }
 
     /// Whether the feed-forward is on.
@@ -122,8 +169,13 @@ impl Controller {
         &self.model
     }
 
-    /// N·m per unit of PID output, per joint.
-    pub fn output_to_torque_nm(&self) -> [f64; 2] {
-        self.output_to_torque_nm
+    /// Plant command per unit of PID output, per joint.
+    pub fn output_gain(&self) -> [f64; 2] {
+        self.output_gain
+    }
+
+    /// The torque one unit of command stands for, per joint, N·m.
+    pub fn torque_per_command_nm(&self) -> [f64; 2] {
+        self.torque_per_command_nm
     }
 }

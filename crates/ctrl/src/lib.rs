@@ -53,7 +53,7 @@ mod timing;
 mod torque;
 mod trajectory;
 
-pub use controller::{ControlOutput, Controller};
+pub use controller::{ControlOutput, Controller, JointControl};
 pub use error::{Error, Quantity, Result};
 pub use metrics::StepMetrics;
 pub use pid::{AntiWindup, Discretization, LAB_OUTPUT_LIMIT, Pid, PidOutput, PidParams, PidState};

@@ -179,6 +179,15 @@ impl PidParams {
         Self { p, i, d, output_min: -LAB_OUTPUT_LIMIT, output_max: LAB_OUTPUT_LIMIT, ..Self::default() }
     }
 
+    /// Checks every field for a controller stepping every `sample_time_s` (errors name the field
+    /// as written here: `n`, `output_min`, …).
+    ///
+    /// # Errors
+    /// As [`Pid::new`].
+    pub fn validate(&self, sample_time_s: f64) -> Result<()> {
+        self.check(sample_time_s, &|f| f.to_string())
+    }
+
     /// Checks every field; `field(name)` turns a field name (`p`, `output_min`, …) into the name
     /// an error should carry.
     pub(crate) fn check(&self, sample_time_s: f64, field: &dyn Fn(&str) -> String) -> Result<()> {

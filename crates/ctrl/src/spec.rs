@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 use twolink_kin::Arm;
 
 use crate::error::{Error, Result};
-use crate::{AntiWindup, Controller, Discretization, MotionLimits, PidParams, Profile, Timing};
+use crate::{AntiWindup, Controller, Discretization, JointControl, MotionLimits, PidParams, Profile, Timing};
 use twolink_kin::param::{finite, positive};
 
 /// The largest number of rows a sampled table may have (10⁷: 2.8 h at 1 kHz, ≈ 560 MB).
@@ -338,14 +338,18 @@ impl ControlSpec {
         Ok(v)
     }
 
-    /// The two-joint controller this table describes; `model` is the arm model the feed-forward
-    /// uses (kept even when feed-forward is off).
+    /// The two-joint controller this table describes for a plant commanded in N·m (the ideal
+    /// plant: `output_to_torque_nm` is the command per unit of output, one unit of command is
+    /// 1 N·m); `model` is the arm model the feed-forward uses (kept even when feed-forward is
+    /// off). A plant with a drive builds its controller from its own conversion
+    /// (`twolink-sim`'s `run`).
     ///
     /// # Errors
     /// As [`ControlSpec::params`] and [`ControlSpec::output_to_torque_nm`].
     pub fn build(&self, model: &Arm) -> Result<Controller> {
-        let params = self.params()?;
+        let [p1, p2] = self.params()?;
         let scale = self.output_to_torque_nm()?;
-        Ok(Controller::from_checked(params, self.sample_time_s, scale, self.feedforward, *model))
+        let joints = [JointControl::Pid(p1), JointControl::Pid(p2)];
+        Ok(Controller::from_checked(joints, self.sample_time_s, scale, [1.0, 1.0], self.feedforward, *model))
     }
 }

@@ -8,8 +8,8 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use twolink_ctrl::quintic::{self, Coefficients, JointState};
 use twolink_ctrl::{
-    AntiWindup, ControlSpec, Controller, Discretization, Error, GainPreset, MotionLimits, Pid, PidParams,
-    Profile, Quantity, Sample, StepMetrics, Timing, TorqueProfile, Trajectory, TrajectorySpec,
+    AntiWindup, ControlSpec, Controller, Discretization, Error, GainPreset, JointControl, MotionLimits, Pid,
+    PidParams, Profile, Quantity, Sample, StepMetrics, Timing, TorqueProfile, Trajectory, TrajectorySpec,
 };
 use twolink_kin::{Arm, JointLimits, JointMetric, JointPos, Vector2};
 
@@ -1173,7 +1173,7 @@ fn control_spec_overrides_and_errors() {
     assert_eq!(j2.anti_windup, AntiWindup::Clamping);
     let c = s.build(&Arm::sim()).unwrap();
     assert!(c.has_feedforward());
-    assert_eq!(c.pid(0).sample_time_s(), 0.002);
+    assert_eq!(c.pid(0).map(Pid::sample_time_s), Some(0.002));
 
     let lab: ControlSpec = toml::from_str("preset = \"lab\"").unwrap();
     assert_eq!(lab.params().unwrap(), GainPreset::Lab.params());
@@ -1201,7 +1201,8 @@ fn controller_adds_feedforward_to_the_two_pids() {
     let arm = Arm::sim();
     let traj = Trajectory::new(&thesis_path(), &TrajectorySpec::default()).unwrap();
     let params = [PidParams::sim(0), PidParams::sim(1)];
-    let mut ctrl = Controller::new(params, 0.001, [2.0, 0.5], true, arm).unwrap();
+    let joints = params.map(JointControl::Pid);
+    let mut ctrl = Controller::new(joints, 0.001, [2.0, 0.5], [1.0, 1.0], true, arm).unwrap();
     let mut pids = [Pid::new(params[0], 0.001).unwrap(), Pid::new(params[1], 0.001).unwrap()];
     for k in 0..100 {
         let r = traj.sample(1.0 + k as f64 * 1e-3);
@@ -1211,15 +1212,41 @@ fn controller_adds_feedforward_to_the_two_pids() {
         let ff = arm.inverse_dynamics(r.q, r.qd, r.qdd);
         assert_eq!(out.feedforward_nm, ff);
         assert_eq!(out.torque_nm, Vector2::new(2.0 * u[0], 0.5 * u[1]) + ff);
+        assert_eq!(out.command, [out.torque_nm.x, out.torque_nm.y]);
     }
     ctrl.reset();
-    assert_eq!(ctrl.pid(0).state().integrator, 0.0);
+    assert_eq!(ctrl.pid(0).map(|p| p.state().integrator), Some(0.0));
     assert!(
-        Controller::new(params, 0.0, [1.0, 1.0], false, arm)
+        Controller::new(joints, 0.0, [1.0, 1.0], [1.0, 1.0], false, arm)
             .unwrap_err()
             .to_string()
             .starts_with("joint1.sample_time_s")
     );
+}
+
+#[test]
+fn a_drive_plant_gets_commands_and_a_free_joint_none() {
+    // a plant whose command is a drive unit worth 0.25 N·m on joint 1: the feed-forward torque is
+    // converted into commands, the PID output is the command itself; joint 2 is free
+    let arm = Arm::sim();
+    let traj = Trajectory::new(&thesis_path(), &TrajectorySpec::default()).unwrap();
+    let joints = [JointControl::Pid(PidParams::lab(0)), JointControl::Free];
+    let mut ctrl = Controller::new(joints, 0.001, [1.0, 1.0], [0.25, 4.0], true, arm).unwrap();
+    let mut pid = Pid::new(PidParams::lab(0), 0.001).unwrap();
+    assert_eq!(ctrl.controlled(), [true, false]);
+    assert!(ctrl.pid(1).is_none());
+    for k in 0..50 {
+        let r = traj.sample(1.0 + k as f64 * 1e-3);
+        let y = JointPos::new(r.q.q1 - 0.003, r.q.q2 + 0.5);
+        let out = ctrl.step(&r, y);
+        let ff = arm.inverse_dynamics(r.q, r.qd, r.qdd);
+        assert_eq!(out.command[0], pid.step(r.q.q1, y.q1).u + ff.x / 0.25);
+        assert_eq!(out.command[1], 0.0, "a free joint is not commanded");
+        assert_eq!(out.feedback[1], twolink_ctrl::PidOutput::default());
+        assert_eq!(out.torque_nm, Vector2::new(0.25 * out.command[0], 0.0));
+    }
+    let e = Controller::new(joints, 0.001, [1.0, 1.0], [0.0, 1.0], false, arm).unwrap_err();
+    assert_eq!(e.to_string(), "torque_per_command_nm[0] = 0 must be positive");
 }
 
 /// Closed loop on `twolink-kin`'s forward dynamics (the sim arm, 1 ms semi-implicit Euler) along

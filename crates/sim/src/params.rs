@@ -154,6 +154,34 @@ impl PlantParams {
         }
     }
 
+    /// The joint torque one unit of command stands for, N·m (at steady state below the drive's
+    /// limit; 1 without a drive, where the command is the torque). The controller converts its
+    /// feed-forward into command units with it.
+    pub fn torque_per_command_nm(&self) -> [f64; 2] {
+        self.drive.map_or([1.0; 2], |d| d.torque_per_unit_nm())
+    }
+
+    /// The command per unit of controller output, given the scene's
+    /// `control.output_to_torque_nm`: without a drive the command is a torque and that field
+    /// converts (default 1 N·m per unit); with a drive the controller's output is the drive
+    /// command itself (1), and the field cannot apply.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming `control.output_to_torque_nm` when it is given for a plant with
+    /// a drive.
+    pub fn command_per_output(&self, output_to_torque_nm: Option<[f64; 2]>) -> Result<[f64; 2]> {
+        match (self.drive.is_some(), output_to_torque_nm) {
+            (false, k) => Ok(k.unwrap_or([1.0; 2])),
+            (true, None) => Ok([1.0; 2]),
+            (true, Some(_)) => Err(Error::Invalid {
+                field: "control.output_to_torque_nm".into(),
+                problem: "cannot apply: the plant's drive converts the controller output (drive \
+                          units) into torque; remove it, or use a plant without [plant.drive]"
+                    .into(),
+            }),
+        }
+    }
+
     /// Checks every field; errors name the field as in the `[plant]` scene table
     /// (`plant.friction.coulomb_nm[1]`).
     ///

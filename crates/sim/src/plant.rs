@@ -216,7 +216,7 @@ impl Plant {
     /// The joint torques one unit of command produces at steady state below the limit, N·m (1
     /// without a drive).
     pub fn torque_per_unit_nm(&self) -> [f64; 2] {
-        self.params.drive.map_or([1.0; 2], |d| d.torque_per_unit_nm())
+        self.params.torque_per_command_nm()
     }
 
     /// Advances the plant by one step with `command` held for the whole step: joint torques in

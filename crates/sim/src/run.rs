@@ -1,15 +1,17 @@
-//! The closed loop: a reference (a timed trajectory or a step), one 2-DOF PID per joint from
-//! `twolink-ctrl` (or none: the joint is left free, as in the thesis' tests with one joint
-//! uncontrolled), the optional computed-torque feed-forward, and the [`Plant`], stepped together
-//! at the plant's fixed step.
+//! The closed loop: a reference (a timed trajectory or a step), `twolink-ctrl`'s
+//! [`Controller`] (one 2-DOF PID per joint, or none: the joint is left free, as in the thesis'
+//! tests with one joint uncontrolled, and the optional computed-torque feed-forward), and the
+//! [`Plant`], stepped together at the plant's fixed step.
 //!
-//! Per step `k` (time `t_k`): sample the reference, read the measurement, step each controlled
-//! joint's PID on `(r_k, y_k)`, add the feed-forward `M(q_r)·q̈_r + C(q_r, q̇_r)·q̇_r` converted to
-//! command units (divided by the plant's torque per unit), send the command to the plant, step the
-//! plant to `t_k+1`, and record everything ([`RunSample`]); with a log, write the step to it.
+//! Per step `k` (time `t_k`): sample the reference, read the measurement, step the controller on
+//! `(r_k, y_k)` (its command is in the plant's units: the plant's torque per unit of command
+//! converts the feed-forward, see [`crate::PlantParams::torque_per_command_nm`]), send the command
+//! to the plant, step the plant to `t_k+1`, and record everything ([`RunSample`]); with a log,
+//! write the step to it.
 
-use twolink_ctrl::{MAX_SAMPLES, Pid, PidOutput, PidParams, Sample, Trajectory, feedforward};
-use twolink_kin::{Arm, JointPos, Vector2};
+pub use twolink_ctrl::JointControl;
+use twolink_ctrl::{Controller, MAX_SAMPLES, Sample, Trajectory};
+use twolink_kin::{Arm, JointPos};
 
 use crate::{Error, McapLog, Plant, PlantParams, Result, Run, RunSample};
 use twolink_kin::param::{finite, positive};
@@ -50,15 +52,6 @@ impl Reference {
     }
 }
 
-/// How one joint is driven.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum JointControl {
-    /// Closed loop with these PID parameters.
-    Pid(PidParams),
-    /// No controller: zero command (the joint moves only as the other one swings it).
-    Free,
-}
-
 /// Options of a run. Build with `..RunOptions::default()`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunOptions {
@@ -68,7 +61,8 @@ pub struct RunOptions {
     /// Add the computed-torque feed-forward of the arm model (default off, as in the thesis).
     pub feedforward: bool,
     /// Plant command per unit of PID output, per joint (default 1: the `sim` gains output N·m to
-    /// the ideal plant, the `lab` gains output drive units to the lab plant's drive).
+    /// the ideal plant, the `lab` gains output drive units to the lab plant's drive; a scene's
+    /// is [`crate::PlantParams::command_per_output`]).
     pub output_gain: [f64; 2],
     /// Where the arm starts; `None`: [`Reference::start`].
     pub start: Option<JointPos>,
@@ -128,17 +122,18 @@ pub fn run(
             ),
         });
     }
-    let mut pids: [Option<Pid>; 2] = [None, None];
     for (j, c) in joints.iter().enumerate() {
         if let JointControl::Pid(p) = c {
-            let pid = Pid::new(*p, dt).map_err(|source| Error::Control { joint: j + 1, source })?;
-            pids[j] = Some(pid);
+            p.validate(dt).map_err(|source| Error::Control { joint: j + 1, source })?;
         }
     }
-    let per_unit = plant.torque_per_unit_nm();
+    let torque_per_command = plant.params().torque_per_command_nm();
+    let mut controller =
+        Controller::new(joints, dt, opts.output_gain, torque_per_command, opts.feedforward, *arm)?;
+    let controlled = controller.controlled();
     let rows = rows_for(opts.duration_s, dt);
     if let Some(log) = log.as_deref_mut() {
-        log.controlled = [pids[0].is_some(), pids[1].is_some()];
+        log.controlled = controlled;
         // the reference tip path at 100 Hz (or every step, if slower)
         let every = ((0.01 / dt).round() as usize).max(1);
         let path: Vec<_> =
@@ -151,25 +146,16 @@ pub fn run(
         let r = reference.sample(t_s);
         let y = plant.measured();
         let state = plant.state();
-        let mut feedback = [PidOutput::default(); 2];
-        for j in 0..2 {
-            if let Some(pid) = pids[j].as_mut() {
-                feedback[j] = pid.step(r.q[j], y[j]);
-            }
-        }
-        let ff = if opts.feedforward { feedforward(arm, &r) } else { Vector2::zeros() };
-        let command: [f64; 2] = std::array::from_fn(|j| {
-            if pids[j].is_some() { opts.output_gain[j] * feedback[j].u + ff[j] / per_unit[j] } else { 0.0 }
-        });
-        let act = plant.step(command)?;
+        let out = controller.step(&r, y);
+        let act = plant.step(out.command)?;
         let sample = RunSample {
             t_s,
             reference: r,
             measured: y,
             q: state.q,
             qd: state.qd,
-            feedback,
-            feedforward_nm: ff,
+            feedback: out.feedback,
+            feedforward_nm: out.feedforward_nm,
             command: act.command,
             torque_nm: act.torque_nm,
             tip_m: arm.tip(state.q),
@@ -179,7 +165,7 @@ pub fn run(
         }
         samples.push(sample);
     }
-    Ok(Run { controlled: [pids[0].is_some(), pids[1].is_some()], samples })
+    Ok(Run { controlled, samples })
 }
 
 /// `round(duration / step) + 1`, the rows of a run over `[0, duration]`.
