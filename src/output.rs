@@ -153,7 +153,7 @@ pub fn write_trajectory_csv<W: Write>(
     }
     writeln!(w)?;
     for s in table.rows() {
-        write!(w, "{},{},{},{},{},{},{}", s.t_s, s.q.q1, s.qd.x, s.qdd.x, s.q.q2, s.qd.y, s.qdd.y)?;
+        Table::write_row(&mut w, s)?;
         if let Some(run) = run {
             let k = ((s.t_s / step_s).round() as usize).min(run.samples.len().saturating_sub(1));
             for v in run.row(k) {

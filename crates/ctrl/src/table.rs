@@ -92,9 +92,19 @@ impl Table {
         let mut w = std::io::BufWriter::new(w);
         writeln!(w, "{}", Self::CSV_HEADER)?;
         for s in &self.rows {
-            writeln!(w, "{},{},{},{},{},{},{}", s.t_s, s.q.q1, s.qd.x, s.qdd.x, s.q.q2, s.qd.y, s.qdd.y)?;
+            Self::write_row(&mut w, s)?;
+            writeln!(w)?;
         }
         w.flush()
+    }
+
+    /// Writes one row's [`Table::CSV_HEADER`] columns, comma-separated, without the line end:
+    /// the one formatting of a reference row (the plan pipeline appends the run's columns).
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn write_row<W: Write>(mut w: W, s: &Sample) -> std::io::Result<()> {
+        write!(w, "{},{},{},{},{},{},{}", s.t_s, s.q.q1, s.qd.x, s.qdd.x, s.q.q2, s.qd.y, s.qdd.y)
     }
 
     /// The largest `|q̇ⱼ|` and `|q̈ⱼ|` over the rows.
