@@ -212,13 +212,16 @@ pub fn compute(scene: &Scene, options: &Options, progress: &mut dyn Progress) ->
     compute_with(scene, options, progress, &mut |_, _, _| Ok(None))
 }
 
+/// Opens the MCAP log of query `k`'s run along its planned path, or says none.
+type LogFor<'a> = dyn FnMut(usize, &CSpace, &PathPlan) -> Result<Option<McapLog>> + 'a;
+
 /// The stages up to the runs; `log_for(k, cspace, path)` opens the MCAP log of query `k`'s run
 /// along its planned `path` (or says none).
 fn compute_with(
     scene: &Scene,
     options: &Options,
     progress: &mut dyn Progress,
-    log_for: &mut dyn FnMut(usize, &CSpace, &PathPlan) -> Result<Option<McapLog>>,
+    log_for: &mut LogFor<'_>,
 ) -> Result<Planned> {
     let t_total = Instant::now();
     let mut timing = Timing { scene: scene.load_ms, ..Timing::default() };
