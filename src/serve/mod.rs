@@ -105,6 +105,9 @@ pub fn serve(options: ServeOptions, on_url: impl FnOnce(&str)) -> Result<(), Ser
             Vec::new()
         };
         let state = Arc::new(AppState { options, cache: Cache::default(), hosts, shutdown: stop_rx.clone() });
+        // the handlers are in place before the URL is announced: a signal sent as soon as the
+        // URL is read ends the server cleanly (exit 0), never by the default action
+        let signalled = shutdown_signal().map_err(io)?;
         on_url(&url);
         let app = router(state);
         let mut stopped = stop_rx.clone();
@@ -112,7 +115,7 @@ pub fn serve(options: ServeOptions, on_url: impl FnOnce(&str)) -> Result<(), Ser
             let _ = stopped.wait_for(|s| *s).await;
         });
         let server = tokio::spawn(async move { server.await });
-        shutdown_signal().await;
+        signalled.await;
         let _ = stop_tx.send(true);
         // open WebSockets close on the signal; give requests in flight a moment
         let _ = tokio::time::timeout(Duration::from_secs(3), server).await;
@@ -120,25 +123,27 @@ pub fn serve(options: ServeOptions, on_url: impl FnOnce(&str)) -> Result<(), Ser
     })
 }
 
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
+/// Installs the SIGINT and SIGTERM handlers now and returns the future that ends on the first
+/// of them.
+#[cfg(unix)]
+fn shutdown_signal() -> std::io::Result<impl std::future::Future<Output = ()>> {
+    use tokio::signal::unix::{SignalKind, signal};
+    let mut int = signal(SignalKind::interrupt())?;
+    let mut term = signal(SignalKind::terminate())?;
+    Ok(async move {
+        tokio::select! {
+            _ = int.recv() => {},
+            _ = term.recv() => {},
         }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        () = ctrl_c => {},
-        () = term => {},
-    }
+    })
+}
+
+/// Ctrl-C alone where there are no Unix signals.
+#[cfg(not(unix))]
+fn shutdown_signal() -> std::io::Result<impl std::future::Future<Output = ()>> {
+    Ok(async {
+        let _ = tokio::signal::ctrl_c().await;
+    })
 }
 
 fn router(state: Arc<AppState>) -> Router {
