@@ -38,7 +38,7 @@ start, goal = np.array([0.0, 0.0]), np.array([2 * np.pi / 3, -np.pi / 2])
 print("the straight segment is free:", cs.segment_free(start, goal), "- at the middle:", cs.explain((start + goal) / 2))
 path = roadmap.query(start, goal)
 print(f"path: {path.segments} segments, {path.joint_length_rad:.3f} rad, tip travels {path.tip_length_m:.3f} m")
-assert np.all(cs.segment_free(path.waypoints[:-1], path.waypoints[1:]))
+assert np.all(cs.segment_free_exact(path.waypoints[:-1], path.waypoints[1:]))
 
 # A quintic trajectory through the waypoints (the thesis' timing), and the closed loop on the
 # lab plant (friction, drive, encoders, noise) with the thesis' lab PID gains.

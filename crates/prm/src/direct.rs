@@ -271,7 +271,7 @@ fn shortcut_exact<R: Rng + ?Sized>(
     cost: &impl Fn(JointPos, JointPos) -> f64,
     rng: &mut R,
 ) -> Vec<JointPos> {
-    let mut p = farthest_visible(space, path, cost);
+    let mut p = crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), path, cost);
     let mut idle = 0;
     for _ in 0..SHORTCUT_TRIES {
         if p.len() < 3 || idle >= SHORTCUT_PATIENCE {
@@ -316,40 +316,7 @@ fn shortcut_exact<R: Rng + ?Sized>(
             idle = 0;
         }
     }
-    farthest_visible(space, &p, cost)
-}
-
-fn farthest_visible(
-    space: &impl ExactFree,
-    path: &[JointPos],
-    cost: &impl Fn(JointPos, JointPos) -> f64,
-) -> Vec<JointPos> {
-    let n = path.len();
-    if n <= 2 {
-        return path.to_vec();
-    }
-    let mut prefix = Vec::with_capacity(n);
-    prefix.push(0.0);
-    for w in path.windows(2) {
-        let last = prefix[prefix.len() - 1];
-        prefix.push(last + cost(w[0], w[1]));
-    }
-    let mut out = vec![path[0]];
-    let mut i = 0;
-    while i < n - 1 {
-        let mut j = n - 1;
-        while j > i + 1 {
-            if cost(path[i], path[j]) <= (prefix[j] - prefix[i]) * (1.0 + SLACK)
-                && space.segment_free(path[i], path[j])
-            {
-                break;
-            }
-            j -= 1;
-        }
-        out.push(path[j]);
-        i = j;
-    }
-    out
+    crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), &p, cost)
 }
 
 /// A built C-space as the cold planner's space: its exact checks (not its grid).

@@ -74,7 +74,7 @@ fn round(
     farthest_visible(free, &p, cost)
 }
 
-fn farthest_visible(
+pub(crate) fn farthest_visible(
     free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
     cost: &impl Fn(JointPos, JointPos) -> f64,

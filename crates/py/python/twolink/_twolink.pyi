@@ -36,6 +36,9 @@ __all__ = [
     "step_metrics",
     "simulate",
     "plan",
+    "step_test",
+    "identify",
+    "tune",
 ]
 
 _F = NDArray[np.float64]
