@@ -128,7 +128,7 @@ def assert_collision_free(page: Page, waypoints: list[list[float]]) -> None:
     w = np.asarray(waypoints, dtype=float)
     assert len(w) >= 1
     if len(w) > 1:
-        assert bool(np.all(cs.segment_free(w[:-1], w[1:]))), w
+        assert bool(np.all(cs.segment_free_exact(w[:-1], w[1:]))), w
     dense = [w[0]]
     for a, b in zip(w[:-1], w[1:]):
         n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / 1e-3)))
