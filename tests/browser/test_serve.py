@@ -121,7 +121,7 @@ def exported_scene(page: Page) -> str:
 
 
 def assert_collision_free(page: Page, waypoints: list[list[float]]) -> None:
-    """The page's path on the scene it exports: every segment free on the certified grid, and
+    """The page's path on the scene it exports: every segment free by the exact continuous check, and
     the exact checker free at samples 1 mrad apart."""
     scene = twolink.Scene.from_str(exported_scene(page))
     cs = scene.cspace()
