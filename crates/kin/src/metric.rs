@@ -138,6 +138,26 @@ impl Arm {
         0.5 * h * sum
     }
 
+    /// Bounds on [`Arm::tip_segment_length`] at the cost of two forward kinematics, `(lower,
+    /// upper)`: the chord `|tip(b) − tip(a)|` below, and `a1·|Δq1| + a2·|Δq1 + Δq2|` above (the
+    /// tip speed `a1·q̇1 + a2·(q̇1 + q̇2)` in perpendicular directions never exceeds it, so neither
+    /// does any quadrature node of the length, whose weights sum to 1).
+    ///
+    /// ```
+    /// use twolink_kin::{Arm, JointPos};
+    /// let arm = Arm::sim();
+    /// let (a, b) = (JointPos::new(0.2, -1.0), JointPos::new(1.4, 0.5));
+    /// let (lo, hi) = arm.tip_segment_length_bounds(a, b);
+    /// let len = arm.tip_segment_length(a, b);
+    /// assert!(lo <= len && len <= hi);
+    /// ```
+    #[inline]
+    pub fn tip_segment_length_bounds(&self, a: JointPos, b: JointPos) -> (f64, f64) {
+        let d = b - a;
+        let upper = self.a1() * d.q1.abs() + self.a2() * (d.q1 + d.q2).abs();
+        ((self.tip(b) - self.tip(a)).norm(), upper)
+    }
+
     /// The tip path length of a joint-space polyline, metres.
     pub fn tip_path_length(&self, path: &[JointPos]) -> f64 {
         path.windows(2).map(|w| self.tip_segment_length(w[0], w[1])).sum()

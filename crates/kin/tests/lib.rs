@@ -156,6 +156,20 @@ proptest! {
         prop_assert!((ke - energy).abs() < 1e-10 * (1.0 + energy), "{} vs {}", ke, energy);
     }
 
+    // the cheap bounds shortcutting uses hold the quadrature between them, and the quadrature
+    // the independent dense chord sum (20 000 chords) to 1e-4 relative (the speed has a kink
+    // where the tip passes the base, and there the 3-point rule is good to ~1e-5)
+    #[test]
+    fn tip_length_bounds_hold(arm in arms(), a in prop::array::uniform2(-PI..PI), b in prop::array::uniform2(-PI..PI)) {
+        let (a, b) = (JointPos::new(a[0], a[1]), JointPos::new(b[0], b[1]));
+        let len = arm.tip_segment_length(a, b);
+        let (lo, hi) = arm.tip_segment_length_bounds(a, b);
+        prop_assert!(lo <= len * (1.0 + 1e-12) + 1e-15 && len <= hi * (1.0 + 1e-12) + 1e-15, "{lo} {len} {hi}");
+        let n = 20_000;
+        let dense: f64 = (0..n).map(|k| (arm.tip(interpolate(a, b, (k + 1) as f64 / n as f64)) - arm.tip(interpolate(a, b, k as f64 / n as f64))).norm()).sum();
+        prop_assert!((dense - len).abs() <= 1e-4 * len.max(1e-9), "{dense} {len}");
+    }
+
     #[test]
     fn inverse_then_forward_dynamics_round_trips(arm in arms(), q2 in -PI..PI, v in prop::array::uniform2(-5.0f64..5.0), a in prop::array::uniform2(-20.0f64..20.0)) {
         let q = JointPos::new(0.3, q2);

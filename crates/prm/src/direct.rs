@@ -30,7 +30,7 @@ use twolink_cspace::{Contact, ExactSpace};
 use twolink_kin::{Arm, JointLimits, JointMetric, JointPos, interpolate};
 
 use crate::nopath::{End, NoPath};
-use crate::path::{COINCIDE_RAD, PathPlan, Source, segment_cost};
+use crate::path::{COINCIDE_RAD, PathPlan, SegmentCost, Source};
 use crate::spec::Cost;
 
 /// The longest tree edge one extension adds, radians (joint metric).
@@ -130,7 +130,7 @@ pub fn plan_direct(
             None => return Ok(Direct { path: None, stats }),
         }
     };
-    let cost = |a: JointPos, b: JointPos| segment_cost(params.cost, &metric, arm, a, b);
+    let cost = SegmentCost { cost: params.cost, metric: &metric, arm };
     let waypoints = if params.shortcut && raw.len() > 2 {
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         rng.set_stream(1);
@@ -268,10 +268,11 @@ fn rrt_connect<R: Rng + ?Sized>(
 fn shortcut_exact<R: Rng + ?Sized>(
     space: &impl ExactFree,
     path: &[JointPos],
-    cost: &impl Fn(JointPos, JointPos) -> f64,
+    seg: &SegmentCost,
     rng: &mut R,
 ) -> Vec<JointPos> {
-    let mut p = crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), path, cost);
+    let cost = |a: JointPos, b: JointPos| seg.of(a, b);
+    let mut p = crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), path, seg);
     let mut idle = 0;
     for _ in 0..SHORTCUT_TRIES {
         if p.len() < 3 || idle >= SHORTCUT_PATIENCE {
@@ -316,7 +317,7 @@ fn shortcut_exact<R: Rng + ?Sized>(
             idle = 0;
         }
     }
-    crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), &p, cost)
+    crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), &p, seg)
 }
 
 /// A built C-space as the cold planner's space: its exact checks (not its grid).

@@ -25,7 +25,8 @@ use twolink_kin::interpolate;
 use crate::End;
 use crate::nopath::NoPath;
 use crate::path::{
-    COINCIDE_RAD, PathPlan, Source, check_config, check_segments, grid_certifies, segment_cost, segment_ok,
+    COINCIDE_RAD, PathPlan, SegmentCost, Source, check_config, check_segments, grid_certifies, segment_cost,
+    segment_ok,
 };
 use crate::roadmap::usable_cells;
 use crate::shortcut::shortcut;
@@ -88,7 +89,7 @@ pub(crate) fn finish(
     source: Source,
 ) -> Result<PathPlan, NoPath> {
     let waypoints = if params.shortcut {
-        shortcut(cspace, &raw, |a, b| segment_cost(params.cost, metric, arm, a, b))
+        shortcut(cspace, &raw, &SegmentCost { cost: params.cost, metric, arm })
     } else {
         raw.clone()
     };

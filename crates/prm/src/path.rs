@@ -209,6 +209,40 @@ pub(crate) fn segment_cost(cost: Cost, metric: &JointMetric, arm: &Arm, a: Joint
     }
 }
 
+/// A segment cost as the shortcutting needs it: the cost, and the cheaper question "costs at
+/// most `limit`?" (for the tip length, [`Arm::tip_segment_length_bounds`] answer it without the
+/// quadrature unless `limit` lies between them).
+#[derive(Clone, Copy)]
+pub(crate) struct SegmentCost<'a> {
+    pub(crate) cost: Cost,
+    pub(crate) metric: &'a JointMetric,
+    pub(crate) arm: &'a Arm,
+}
+
+impl SegmentCost<'_> {
+    /// [`segment_cost`].
+    #[inline]
+    pub(crate) fn of(&self, a: JointPos, b: JointPos) -> f64 {
+        segment_cost(self.cost, self.metric, self.arm, a, b)
+    }
+
+    /// `self.of(a, b) <= limit`, the same answer (the quadrature never exceeds the upper bound;
+    /// the chord rejects only a `limit` below the true length by more than the quadrature error).
+    #[inline]
+    pub(crate) fn at_most(&self, a: JointPos, b: JointPos, limit: f64) -> bool {
+        if self.cost == Cost::Tip {
+            let (lower, upper) = self.arm.tip_segment_length_bounds(a, b);
+            if upper <= limit {
+                return true;
+            }
+            if lower > limit * (1.0 + 1e-9) {
+                return false;
+            }
+        }
+        self.of(a, b) <= limit
+    }
+}
+
 /// The cost of a polyline.
 pub(crate) fn path_cost(cost: Cost, metric: &JointMetric, arm: &Arm, path: &[JointPos]) -> f64 {
     path.windows(2).map(|w| segment_cost(cost, metric, arm, w[0], w[1])).sum()

@@ -15,32 +15,38 @@
 //! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
 //! drops by more than 0.1 %, at most four times. The result never costs more than the input
 //! (each accepted change lowers the cost).
+//!
+//! **Bounded work.** Each corner cut adds a waypoint, and under the tip cost step 1 rarely takes
+//! them away again (a curved joint path can have a shorter tip path than the straight joint
+//! segment), so unbounded cutting doubled the path each pass (18 → 89 → 216 → … waypoints, and
+//! step 1 is quadratic in them). Cutting stops adding waypoints at [`MAX_WAYPOINTS`]; step 1 asks
+//! "costs at most the sub-path?" through [`SegmentCost::at_most`], which for the tip length
+//! answers from two forward kinematics unless the answer is close.
 
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
 
-use crate::path::{grid_certifies, segment_ok};
+use crate::path::{SegmentCost, grid_certifies, segment_ok};
+
+/// The most waypoints corner cutting grows a path to (a longer input is cut no further).
+pub(crate) const MAX_WAYPOINTS: usize = 64;
 
 /// Relative slack when comparing costs (quadrature noise of the tip length).
 const SLACK: f64 = 1e-12;
 
-/// Shortens `path` (at least one waypoint) with the two steps of the module doc; `cost(a, b)` is
-/// the cost of one straight segment.
-pub(crate) fn shortcut(
-    cspace: &CSpace,
-    path: &[JointPos],
-    cost: impl Fn(JointPos, JointPos) -> f64,
-) -> Vec<JointPos> {
-    let total = |p: &[JointPos]| p.windows(2).map(|w| cost(w[0], w[1])).sum::<f64>();
+/// Shortens `path` (at least one waypoint) with the two steps of the module doc, by the segment
+/// cost `cost`.
+pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> Vec<JointPos> {
+    let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     let mut p = path.to_vec();
     if grid_certifies(cspace) {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
-        p = round(&p, &grid, &cost, &CUTS[..4]);
+        p = round(&p, &grid, cost, &CUTS[..4]);
     }
     let exact = |a: JointPos, b: JointPos| segment_ok(cspace, a, b);
     let mut c = total(&p);
     for _ in 0..4 {
-        let next = round(&p, &exact, &cost, &CUTS);
+        let next = round(&p, &exact, cost, &CUTS);
         let cn = total(&next);
         if cn < c * (1.0 - SLACK) {
             p = next;
@@ -60,7 +66,7 @@ const CUTS: [f64; 6] = [0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625];
 fn round(
     path: &[JointPos],
     free: &impl Fn(JointPos, JointPos) -> bool,
-    cost: &impl Fn(JointPos, JointPos) -> f64,
+    cost: &SegmentCost,
     cuts: &[f64],
 ) -> Vec<JointPos> {
     let mut p = farthest_visible(free, path, cost);
@@ -74,10 +80,12 @@ fn round(
     farthest_visible(free, &p, cost)
 }
 
+/// Step 1: from each kept waypoint, the farthest later one joined by a free straight segment that
+/// costs no more than the sub-path it replaces.
 pub(crate) fn farthest_visible(
     free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
-    cost: &impl Fn(JointPos, JointPos) -> f64,
+    cost: &SegmentCost,
 ) -> Vec<JointPos> {
     let n = path.len();
     if n <= 2 {
@@ -87,7 +95,7 @@ pub(crate) fn farthest_visible(
     prefix.push(0.0);
     for w in path.windows(2) {
         let last = prefix[prefix.len() - 1];
-        prefix.push(last + cost(w[0], w[1]));
+        prefix.push(last + cost.of(w[0], w[1]));
     }
     let mut out = vec![path[0]];
     let mut i = 0;
@@ -95,7 +103,7 @@ pub(crate) fn farthest_visible(
         let mut j = n - 1;
         while j > i + 1 {
             let sub = prefix[j] - prefix[i];
-            if cost(path[i], path[j]) <= sub * (1.0 + SLACK) && free(path[i], path[j]) {
+            if cost.at_most(path[i], path[j], sub * (1.0 + SLACK)) && free(path[i], path[j]) {
                 break;
             }
             j -= 1;
@@ -106,10 +114,11 @@ pub(crate) fn farthest_visible(
     out
 }
 
+/// Step 2, one pass; a corner is cut only while the result stays within [`MAX_WAYPOINTS`].
 fn cut_corners(
     free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
-    cost: &impl Fn(JointPos, JointPos) -> f64,
+    cost: &SegmentCost,
     cuts: &[f64],
 ) -> Vec<JointPos> {
     if path.len() <= 2 {
@@ -120,11 +129,16 @@ fn cut_corners(
         // the corner's predecessor is the last point kept (possibly a cut point)
         let a = out[out.len() - 1];
         let (v, b) = (path[k], path[k + 1]);
-        let old = cost(a, v) + cost(v, b);
+        // kept so far, the corner as two points, and the rest of the path
+        if out.len() + 2 + (path.len() - k - 1) > MAX_WAYPOINTS {
+            out.push(v);
+            continue;
+        }
+        let old = cost.of(a, v) + cost.of(v, b);
         let mut cut = None;
         for &t in cuts {
             let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
-            let new = cost(a, a2) + cost(a2, b2) + cost(b2, b);
+            let new = cost.of(a, a2) + cost.of(a2, b2) + cost.of(b2, b);
             if new < old * (1.0 - SLACK) && free(a2, b2) && free(a, a2) && free(b2, b) {
                 cut = Some((a2, b2));
                 break;
