@@ -9,8 +9,9 @@
 //!    sub-path; continue from `j`.
 //! 2. **Corner cutting.** At each interior waypoint `v` between `a` and `b`, try the points
 //!    `a' = v + t(a − v)`, `b' = v + t(b − v)` for `t = ½, ¼, ⅛, 1/16`: if `a'–b'` is free (and
-//!    `a–a'`, `b'–b`, checked again) and `a, a', b', b` is cheaper than `a, v, b`, the corner `v`
-//!    becomes the two points `a', b'`. Two passes, then step 1 again.
+//!    `a–a'`, `b'–b`, checked again) and `a, a', b', b` is cheaper than `a, v, b` by at least
+//!    0.2 % of the path's cost ([`MIN_CUT_GAIN`]), the corner `v` becomes the two points `a', b'`.
+//!    Two passes, then step 1 again.
 //!
 //! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
 //! drops by more than 0.1 %, at most four times. The result never costs more than the input
@@ -30,6 +31,13 @@ use crate::path::{SegmentCost, grid_certifies, segment_ok};
 
 /// The most waypoints corner cutting grows a path to (a longer input is cut no further).
 pub(crate) const MAX_WAYPOINTS: usize = 64;
+
+/// A corner is cut only if that saves at least this share of the path's cost (at the start of the
+/// round). Smaller cuts bevel the path into a polyline that hugs the obstacle: on the default
+/// scene, cutting for any gain gave 21 waypoints and a 3.356 rad path, and the thesis timing (equal
+/// time per segment) then asked 4.5 rad/s of the lab arm (0.77 rad tracking error); at 0.2 % it
+/// is 6 waypoints and 3.398 rad (+1.3 %), tracked within 0.050 rad.
+const MIN_CUT_GAIN: f64 = 0.002;
 
 /// Relative slack when comparing costs (quadrature noise of the tip length).
 const SLACK: f64 = 1e-12;
@@ -70,9 +78,11 @@ fn round(
     cuts: &[f64],
 ) -> Vec<JointPos> {
     let mut p = farthest_visible(free, path, cost);
+    let total: f64 = p.windows(2).map(|w| cost.of(w[0], w[1])).sum();
+    let min_gain = total * MIN_CUT_GAIN;
     for _ in 0..2 {
         let before = p.len();
-        p = cut_corners(free, &p, cost, cuts);
+        p = cut_corners(free, &p, cost, cuts, min_gain);
         if p.len() == before {
             break;
         }
@@ -120,6 +130,7 @@ fn cut_corners(
     path: &[JointPos],
     cost: &SegmentCost,
     cuts: &[f64],
+    min_gain: f64,
 ) -> Vec<JointPos> {
     if path.len() <= 2 {
         return path.to_vec();
@@ -139,7 +150,7 @@ fn cut_corners(
         for &t in cuts {
             let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
             let new = cost.of(a, a2) + cost.of(a2, b2) + cost.of(b2, b);
-            if new < old * (1.0 - SLACK) && free(a2, b2) && free(a, a2) && free(b2, b) {
+            if new < old - min_gain && free(a2, b2) && free(a, a2) && free(b2, b) {
                 cut = Some((a2, b2));
                 break;
             }

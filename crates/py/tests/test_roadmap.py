@@ -49,10 +49,7 @@ def test_build_is_seeded_and_every_edge_is_free(clutter_cs, clutter_rm):
     "cost",
     [
         "joint",
-        # known bug, found at the merge of issue 13: the tip-cost query on the clutter scene does
-        # not return within minutes in the dev-profile wheel (joint cost answers at once);
-        # skipped until it is found, never passed as is
-        pytest.param("tip", marks=pytest.mark.skip(reason="tip-cost query hangs on clutter (open bug, issue 13)")),
+        "tip",
     ],
 )
 def test_query_paths_are_free(clutter, clutter_cs, clutter_rm, method, cost):
