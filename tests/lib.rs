@@ -9,6 +9,7 @@
 mod bad_input;
 mod cold;
 mod common;
+mod control;
 mod runs;
 mod scene;
 mod serve;

@@ -5,7 +5,8 @@
 //! The output is the plant's **command**, in the plant's units:
 //! `cmdⱼ = output_gainⱼ · uⱼ + τ_ff,ⱼ / torque_per_commandⱼ` (0 for a free joint), with `uⱼ` joint
 //! j's (saturated) PID output and `τ_ff = M(q_r)·q̈_r + C(q_r, q̇_r)·q̇_r` from the reference sample
-//! (0 when feed-forward is off). `output_gain` is the command per unit of PID output and
+//! (0 when feed-forward is off), plus the drives' rotor inertia and friction when the controller
+//! knows them ([`Controller::with_drive_terms`], [`crate::drive_feedforward`]). `output_gain` is the command per unit of PID output and
 //! `torque_per_command_nm` the torque one unit of command stands for: both are the plant's to say
 //! (`twolink-sim`'s `PlantParams::command_per_output` and `torque_per_command_nm`). A plant
 //! commanded in N·m has `torque_per_command_nm = 1`, so `cmd = τ = k·u + τ_ff`. The saturation
@@ -14,7 +15,7 @@
 use twolink_kin::{Arm, JointPos, Vector2};
 
 use crate::error::Result;
-use crate::{Pid, PidOutput, PidParams, Sample, feedforward};
+use crate::{DriveTerms, Pid, PidOutput, PidParams, Sample, drive_feedforward};
 use twolink_kin::param::finite;
 
 /// How one joint is driven.
@@ -62,6 +63,7 @@ pub struct Controller {
     torque_per_command_nm: [f64; 2],
     feedforward: bool,
     model: Arm,
+    drive: DriveTerms,
 }
 
 impl Controller {
@@ -104,7 +106,35 @@ impl Controller {
             JointControl::Pid(p) => Some(Pid::new_unchecked(p, sample_time_s)),
             JointControl::Free => None,
         });
-        Self { pids, output_gain, torque_per_command_nm, feedforward, model }
+        Self { pids, output_gain, torque_per_command_nm, feedforward, model, drive: DriveTerms::default() }
+    }
+
+    /// The same controller whose feed-forward also pays for the drives' rotor inertia and
+    /// friction (`twolink-sim`'s `PlantModel::drive_terms` says what a plant has).
+    ///
+    /// ```
+    /// use twolink_ctrl::{Controller, DriveTerms, JointControl, PidParams, Sample};
+    /// use twolink_kin::{Arm, JointPos, Vector2};
+    /// let joints = [JointControl::Pid(PidParams::sim(0)), JointControl::Pid(PidParams::sim(1))];
+    /// let c = Controller::new(joints, 0.001, [1.0, 1.0], [1.0, 1.0], true, Arm::sim()).unwrap();
+    /// let drag = DriveTerms { viscous_nm_s_rad: [0.5, 0.0], ..DriveTerms::default() };
+    /// let mut c = c.with_drive_terms(drag).unwrap();
+    /// let r = Sample { t_s: 0.0, q: JointPos::ZERO, qd: Vector2::new(2.0, 0.0), qdd: Vector2::zeros() };
+    /// let rigid = Arm::sim().inverse_dynamics(r.q, r.qd, r.qdd);
+    /// assert!((c.step(&r, JointPos::ZERO).feedforward_nm.x - rigid.x - 1.0).abs() < 1e-12);
+    /// ```
+    ///
+    /// # Errors
+    /// [`DriveTerms::check`]'s.
+    pub fn with_drive_terms(mut self, drive: DriveTerms) -> Result<Self> {
+        drive.check()?;
+        self.drive = drive;
+        Ok(self)
+    }
+
+    /// The drive terms of the feed-forward (zero: the rigid arm alone).
+    pub fn drive_terms(&self) -> &DriveTerms {
+        &self.drive
     }
 
     /// One sample: the reference (from [`crate::Trajectory::sample`]) and the measured joint
@@ -117,8 +147,11 @@ impl Controller {
                 feedback[j] = pid.step(reference.q[j], measured[j]);
             }
         }
-        let feedforward_nm =
-            if self.feedforward { feedforward(&self.model, reference) } else { Vector2::zeros() };
+        let feedforward_nm = if self.feedforward {
+            drive_feedforward(&self.model, &self.drive, reference)
+        } else {
+            Vector2::zeros()
+        };
         let command: [f64; 2] = std::array::from_fn(|j| {
             if self.pids[j].is_some() {
                 self.output_gain[j] * feedback[j].u + feedforward_nm[j] / self.torque_per_command_nm[j]

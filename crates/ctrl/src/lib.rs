@@ -64,5 +64,5 @@ pub use smooth::SmoothShape;
 pub use spec::{ControlSpec, GainPreset, MAX_SAMPLES, TrajectorySpec};
 pub use table::{LIMIT_SLACK, Peaks, Table};
 pub use timing::{MotionLimits, Timing};
-pub use torque::{TorqueProfile, feedforward};
+pub use torque::{COULOMB_SMOOTHING_RAD_S, DriveTerms, TorqueProfile, drive_feedforward, feedforward};
 pub use trajectory::{Sample, Segment, Trajectory};

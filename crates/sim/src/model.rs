@@ -7,16 +7,14 @@
 //! - [`PlantModel::deliverable_limits`]: per-joint velocity, acceleration and jerk limits the drive
 //!   can follow with room left for feedback: the defaults of `[trajectory] timing = "smooth"`.
 //!
-//! The Coulomb term uses a smoothed sign, `tanh(q̇/ε)` with `ε` = [`COULOMB_SMOOTHING_RAD_S`], so
-//! that the feed-forward stays continuous through a velocity reversal.
+//! The formula is `twolink-ctrl`'s [`drive_feedforward`] (the controller's feed-forward calls the
+//! same one with [`PlantModel::drive_terms`]); its Coulomb term uses a smoothed sign.
 
-use twolink_ctrl::Sample;
+pub use twolink_ctrl::COULOMB_SMOOTHING_RAD_S;
+use twolink_ctrl::{DriveTerms, Sample, drive_feedforward};
 use twolink_kin::{Arm, JointPos, Vector2};
 
 use crate::{Drive, PlantParams};
-
-/// Width of the smoothed sign of the Coulomb feed-forward, rad/s.
-pub const COULOMB_SMOOTHING_RAD_S: f64 = 0.01;
 
 /// A model of the plant for feed-forward, identification and tuning (see the module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,14 +95,16 @@ impl PlantModel {
     /// ```
     #[inline]
     pub fn torque_nm(&self, reference: &Sample) -> Vector2 {
-        let rigid = self.arm.inverse_dynamics(reference.q, reference.qd, reference.qdd);
-        Vector2::from_fn(|j, _| {
-            let v = reference.qd[j];
-            rigid[j]
-                + self.rotor_inertia_kg_m2[j] * reference.qdd[j]
-                + self.viscous_nm_s_rad[j] * v
-                + self.coulomb_nm[j] * (v / COULOMB_SMOOTHING_RAD_S).tanh()
-        })
+        drive_feedforward(&self.arm, &self.drive_terms(), reference)
+    }
+
+    /// The rotor inertia and friction, as the controller's feed-forward takes them.
+    pub fn drive_terms(&self) -> DriveTerms {
+        DriveTerms {
+            rotor_inertia_kg_m2: self.rotor_inertia_kg_m2,
+            viscous_nm_s_rad: self.viscous_nm_s_rad,
+            coulomb_nm: self.coulomb_nm,
+        }
     }
 
     /// [`PlantModel::torque_nm`] in command units (divided by the drive gain).

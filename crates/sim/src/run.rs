@@ -13,7 +13,7 @@ pub use twolink_ctrl::JointControl;
 use twolink_ctrl::{Controller, MAX_SAMPLES, Sample, Trajectory};
 use twolink_kin::{Arm, JointPos};
 
-use crate::{Error, McapLog, Plant, PlantParams, Result, Run, RunSample};
+use crate::{Error, McapLog, Plant, PlantModel, PlantParams, Result, Run, RunSample};
 use twolink_kin::param::{finite, positive};
 
 /// What the closed loop follows.
@@ -58,7 +58,8 @@ pub struct RunOptions {
     /// Simulated time to run, seconds (the run has `round(duration_s / step_s) + 1` rows,
     /// `t = 0 … duration_s`, like the reference table).
     pub duration_s: f64,
-    /// Add the computed-torque feed-forward of the arm model (default off, as in the thesis).
+    /// Add the feed-forward (default off, as in the thesis): the computed torque of the arm model
+    /// plus the plant's rotor inertia and friction ([`PlantModel::drive_terms`]).
     pub feedforward: bool,
     /// Plant command per unit of PID output, per joint (default 1: the `sim` gains output N·m to
     /// the ideal plant, the `lab` gains output drive units to the lab plant's drive; a scene's
@@ -128,8 +129,10 @@ pub fn run(
         }
     }
     let torque_per_command = plant.params().torque_per_command_nm();
+    // the feed-forward knows what the plant model has: its rotor inertia and friction
     let mut controller =
-        Controller::new(joints, dt, opts.output_gain, torque_per_command, opts.feedforward, *arm)?;
+        Controller::new(joints, dt, opts.output_gain, torque_per_command, opts.feedforward, *arm)?
+            .with_drive_terms(PlantModel::of(arm, plant.params()).drive_terms())?;
     let controlled = controller.controlled();
     let rows = rows_for(opts.duration_s, dt);
     if let Some(log) = log.as_deref_mut() {
