@@ -243,24 +243,59 @@ fn compute_with(
     timing.roadmap = ms(t);
     progress.finish("roadmap");
 
+    let answers = answer_all(scene, &cspace, roadmap.as_mut(), timing.cspace, &mut timing, progress);
+    let (summaries, queries) =
+        follow_all(scene, &cspace, answers, options.simulate, &mut timing, progress, log_for)?;
+    timing.total = scene.load_ms + ms(t_total);
+    let loaded_from = options.roadmap.as_ref().map(|p| p.display().to_string());
+    let summary = summary_of(scene, &cspace, roadmap.as_ref(), loaded_from, summaries, timing);
+    Ok(Planned { summary, cspace, roadmap, queries })
+}
+
+/// Stage 3: every query of `scene` answered in order (on `roadmap` when the method uses one), with
+/// its summary entry; a query that needed the C-space is charged `cspace_ms` for it.
+pub(crate) fn answer_all(
+    scene: &Scene,
+    cspace: &CSpace,
+    mut roadmap: Option<&mut Roadmap>,
+    cspace_ms: f64,
+    timing: &mut Timing,
+    progress: &mut dyn Progress,
+) -> Vec<(QuerySummary, Answer)> {
     progress.start("queries", Some(scene.queries.len() as u64));
     let mut rng = query_rng(&scene.spec.roadmap);
     let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
-        let answer = answer_query(scene, &cspace, roadmap.as_mut(), &mut rng, q);
+        let answer = answer_query(scene, cspace, roadmap.as_deref_mut(), &mut rng, q);
         // a query without a roadmap counts what it needed from the scene on: the grid planner
         // (and the cold planner's fallback) the C-space build
-        let plan_ms = ms(t) + if answer.used_cspace { timing.cspace } else { 0.0 };
+        let plan_ms = ms(t) + if answer.used_cspace { cspace_ms } else { 0.0 };
         timing.queries += plan_ms;
         answers.push((query_summary(k, q, &answer, plan_ms), answer));
         progress.step(&q.label(k));
     }
     progress.finish("queries");
+    answers
+}
 
+/// Stages 4 and 5: every found path timed and, with `simulate_runs`, run on the scene's plant
+/// (`log_for` opens each run's log, or says none).
+///
+/// # Errors
+/// [`Error::Trajectory`] or [`Error::Sim`] when a stage fails.
+pub(crate) fn follow_all(
+    scene: &Scene,
+    cspace: &CSpace,
+    answers: Vec<(QuerySummary, Answer)>,
+    simulate_runs: bool,
+    timing: &mut Timing,
+    progress: &mut dyn Progress,
+    log_for: &mut LogFor<'_>,
+) -> Result<(Vec<QuerySummary>, Vec<QueryOutcome>)> {
     let checker = cspace.checker();
     let found = answers.iter().filter(|(_, a)| a.path.is_ok()).count();
-    progress.start("simulation", options.simulate.then_some(found as u64));
+    progress.start("simulation", simulate_runs.then_some(found as u64));
     let mut summaries = Vec::with_capacity(answers.len());
     let mut queries = Vec::with_capacity(answers.len());
     for (k, (mut s, answer)) in answers.into_iter().enumerate() {
@@ -268,12 +303,12 @@ fn compute_with(
             Err(_) => None,
             Ok(path) => {
                 let t = Instant::now();
-                let (timed, traj_summary) = time_path(scene, &cspace, k, path)?;
+                let (timed, traj_summary) = time_path(scene, cspace, k, path)?;
                 s.trajectory = Some(traj_summary);
                 timing.trajectory += ms(t);
-                let run = if options.simulate {
+                let run = if simulate_runs {
                     let t = Instant::now();
-                    let run = simulate(scene, k, &timed.trajectory, log_for(k, &cspace, path)?)?;
+                    let run = simulate(scene, k, &timed.trajectory, log_for(k, cspace, path)?)?;
                     s.run = Some(run_summary(scene, checker, &run));
                     timing.simulation += ms(t);
                     progress.step(&scene.queries[k].label(k));
@@ -288,22 +323,28 @@ fn compute_with(
         queries.push(QueryOutcome { answer, followed });
     }
     progress.finish("simulation");
+    Ok((summaries, queries))
+}
 
-    timing.total = scene.load_ms + ms(t_total);
-    let summary = Summary {
+/// The `summary.json` document of a computed scene (`files` empty).
+pub(crate) fn summary_of(
+    scene: &Scene,
+    cspace: &CSpace,
+    roadmap: Option<&Roadmap>,
+    loaded_from: Option<String>,
+    queries: Vec<QuerySummary>,
+    timing: Timing,
+) -> Summary {
+    Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scene_name: scene.spec.name.clone(),
         scene_path: scene.path.display().to_string(),
-        cspace: cspace_summary(scene, &cspace),
-        roadmap: RoadmapSummary {
-            stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()),
-            loaded_from: options.roadmap.as_ref().map(|p| p.display().to_string()),
-        },
-        queries: summaries,
+        cspace: cspace_summary(scene, cspace),
+        roadmap: RoadmapSummary { stats: roadmap_stats(&scene.spec.roadmap, roadmap), loaded_from },
+        queries,
         timing_ms: timing,
         files: Vec::new(),
-    };
-    Ok(Planned { summary, cspace, roadmap, queries })
+    }
 }
 
 /// Stage 1: the C-space grid of the scene's arm and obstacles.

@@ -18,10 +18,9 @@ use twolink_cspace::CSpace;
 use twolink_prm::Roadmap;
 
 use super::{
-    Followed, QueryOutcome, answer_query, build_cspace, build_roadmap, cspace_summary, ms, query_rng,
-    query_summary, roadmap_stats, run_summary, simulate, time_path, uses_roadmap,
+    QueryOutcome, answer_all, build_cspace, build_roadmap, follow_all, ms, summary_of, uses_roadmap,
 };
-use crate::summary::{RoadmapSummary, Summary, Timing};
+use crate::summary::{Summary, Timing};
 use crate::{Result, Scene};
 
 /// Stages 1 and 2 of a scene, which depend on its arm, obstacles, `[cspace]` and `[roadmap]`
@@ -78,54 +77,10 @@ pub fn replan(scene: &Scene, prepared: &Prepared, simulate_runs: bool) -> Result
     let roadmap_ms = if uses { prepared.roadmap_ms } else { 0.0 };
     let mut timing =
         Timing { scene: scene.load_ms, cspace: prepared.cspace_ms, roadmap: roadmap_ms, ..Timing::default() };
-    let mut rng = query_rng(&scene.spec.roadmap);
-    let mut answers = Vec::with_capacity(scene.queries.len());
-    for (k, q) in scene.queries.iter().enumerate() {
-        let t = Instant::now();
-        let answer = answer_query(scene, cspace, roadmap.as_mut(), &mut rng, q);
-        let plan_ms = ms(t) + if answer.used_cspace { prepared.cspace_ms } else { 0.0 };
-        timing.queries += plan_ms;
-        answers.push((query_summary(k, q, &answer, plan_ms), answer));
-    }
-    let checker = cspace.checker();
-    let mut summaries = Vec::with_capacity(answers.len());
-    let mut queries = Vec::with_capacity(answers.len());
-    for (k, (mut s, answer)) in answers.into_iter().enumerate() {
-        let followed = match &answer.path {
-            Err(_) => None,
-            Ok(path) => {
-                let t = Instant::now();
-                let (timed, traj_summary) = time_path(scene, cspace, k, path)?;
-                s.trajectory = Some(traj_summary);
-                timing.trajectory += ms(t);
-                let run = if simulate_runs {
-                    let t = Instant::now();
-                    let run = simulate(scene, k, &timed.trajectory, None)?;
-                    s.run = Some(run_summary(scene, checker, &run));
-                    timing.simulation += ms(t);
-                    Some(run)
-                } else {
-                    None
-                };
-                Some(Followed { run, ..timed })
-            }
-        };
-        summaries.push(s);
-        queries.push(QueryOutcome { answer, followed });
-    }
+    let answers = answer_all(scene, cspace, roadmap.as_mut(), prepared.cspace_ms, &mut timing, &mut ());
+    let (summaries, queries) =
+        follow_all(scene, cspace, answers, simulate_runs, &mut timing, &mut (), &mut |_, _, _| Ok(None))?;
     timing.total = scene.load_ms + prepared.cspace_ms + roadmap_ms + ms(t_total);
-    let summary = Summary {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        scene_name: scene.spec.name.clone(),
-        scene_path: scene.path.display().to_string(),
-        cspace: cspace_summary(scene, cspace),
-        roadmap: RoadmapSummary {
-            stats: roadmap_stats(&scene.spec.roadmap, roadmap.as_ref()),
-            loaded_from: None,
-        },
-        queries: summaries,
-        timing_ms: timing,
-        files: Vec::new(),
-    };
+    let summary = summary_of(scene, cspace, roadmap.as_ref(), None, summaries, timing);
     Ok(Replanned { summary, queries })
 }

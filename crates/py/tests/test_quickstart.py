@@ -17,12 +17,9 @@ def test_quickstart_runs(tmp_path):
         timeout=300,
     ).stdout
     assert "the straight segment is free: False" in out and 'link 2 hits obstacles[0] (circle "bottle")' in out
-    # Known regression (issue 13 landed, issue 17's feed-forward not yet): planned paths now use
-    # the exact free space up to the margin, and the lab plant's tracking error on this
-    # thesis-timed run (about 0.49 rad) exceeds the margin, so the measured motion touches the
-    # bottle. The planned path itself is asserted exactly free inside the quickstart. This
-    # assertion is to come back as `: True` once tracking keeps within the margin.
-    assert "measured motion collision-free:" in out
+    # the planned path is asserted exactly free inside the quickstart; the motion the lab plant
+    # actually made (its measured angles) must stay clear as well
+    assert "measured motion collision-free: True" in out
     with open(tmp_path / "run.mcap", "rb") as f:
         assert make_reader(f).get_summary().statistics.message_count > 10_000
 
