@@ -234,12 +234,56 @@ impl Checker {
         Pose::new(vec2(offset), world_from_link.rotation.angle())
     }
 
-    /// Distance between link `link` (posed at `pose`) and an obstacle entry, metres.
-    fn distance(&self, link: usize, pose: &Pose, e: &Entry) -> f64 {
+    /// Distance between link `link` (at `world_from_link`) and an obstacle entry, metres (0 when
+    /// they intersect). A ball (a circle obstacle) is measured in closed form in the link's frame:
+    /// the distance from its centre to the brick (the rectangle `|x − x_c| ≤ h_x`, `|y| ≤ h_y`) or
+    /// to the capsule's axis segment, less the radii. A convex polygon goes to parry's GJK with
+    /// the link's parry pose, built once per link on first need (`pose`).
+    fn distance(&self, link: usize, world_from_link: &Isometry2, pose: &mut Option<Pose>, e: &Entry) -> f64 {
         let body: &dyn Shape = match &self.links[link] {
             LinkShape::Cuboid(c, _) => c,
             LinkShape::Capsule(c) => c,
         };
+        e.shapes
+            .iter()
+            .map(|s| match s {
+                ParryShape::Ball(p, b) => {
+                    let local = world_from_link
+                        .inverse_transform_point(&Point2::new(p.translation.x, p.translation.y));
+                    let d = match &self.links[link] {
+                        LinkShape::Cuboid(c, offset_x) => {
+                            let dx = ((local.x - offset_x).abs() - c.half_extents.x).max(0.0);
+                            let dy = (local.y.abs() - c.half_extents.y).max(0.0);
+                            dx.hypot(dy)
+                        }
+                        LinkShape::Capsule(c) => {
+                            let (x0, x1) =
+                                (c.segment.a.x.min(c.segment.b.x), c.segment.a.x.max(c.segment.b.x));
+                            (local.x - local.x.clamp(x0, x1)).hypot(local.y) - c.radius
+                        }
+                    };
+                    (d - b.radius).max(0.0)
+                }
+                ParryShape::Polygon(poly) => {
+                    let pose = *pose.get_or_insert_with(|| self.link_pose(*world_from_link, link));
+                    // every pair used here (cuboid or capsule against a convex polygon) is
+                    // supported; an unsupported answer would be a parry regression and counts as
+                    // touching
+                    query::distance(&pose, body, &Pose::identity(), poly).map(|d| d.distance).unwrap_or(0.0)
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The same distance by parry's GJK for every shape (the reference the closed form is tested
+    /// against).
+    #[cfg(test)]
+    fn distance_parry(&self, link: usize, world_from_link: &Isometry2, e: &Entry) -> f64 {
+        let body: &dyn Shape = match &self.links[link] {
+            LinkShape::Cuboid(c, _) => c,
+            LinkShape::Capsule(c) => c,
+        };
+        let pose = self.link_pose(*world_from_link, link);
         e.shapes
             .iter()
             .map(|s| {
@@ -247,10 +291,7 @@ impl Checker {
                     ParryShape::Ball(p, b) => (*p, b),
                     ParryShape::Polygon(poly) => (Pose::identity(), poly),
                 };
-                // every pair used here (cuboid or capsule against ball or convex polygon) is
-                // supported; an unsupported answer would be a parry regression and counts as
-                // touching
-                query::distance(pose, body, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
+                query::distance(&pose, body, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -284,8 +325,7 @@ impl Checker {
                 if (e.bounds.0 - joint).norm() - e.bounds.1 - self.reach[link] > margin_m {
                     continue;
                 }
-                let pose = self.link_pose(poses.get(link), link);
-                let d = self.distance(link, &pose, e);
+                let d = self.distance(link, &poses.get(link), &mut None, e);
                 if d <= margin_m {
                     out.push(Contact {
                         part: if link == 0 { Part::Link1 } else { Part::Link2 },
@@ -346,8 +386,7 @@ impl Checker {
         let mut best: Option<Contact> = None;
         for e in &self.entries {
             for link in 0..2 {
-                let pose = self.link_pose(poses.get(link), link);
-                let d = self.distance(link, &pose, e);
+                let d = self.distance(link, &poses.get(link), &mut None, e);
                 if best.as_ref().is_none_or(|b| d < b.distance_m) {
                     best = Some(Contact {
                         part: if link == 0 { Part::Link1 } else { Part::Link2 },
@@ -397,13 +436,13 @@ impl Checker {
         let mut best = cap;
         for link in 0..2 {
             let mut pose = None;
+            let world_from_link = poses.get(link);
             for e in &self.entries {
                 let lower = (e.bounds.0 - joints[link]).norm() - e.bounds.1 - self.reach[link];
                 if lower >= best[link] {
                     continue;
                 }
-                let p = *pose.get_or_insert_with(|| self.link_pose(poses.get(link), link));
-                best[link] = best[link].min(self.distance(link, &p, e));
+                best[link] = best[link].min(self.distance(link, &world_from_link, &mut pose, e));
             }
         }
         best
@@ -483,5 +522,48 @@ impl Checker {
                 query::distance(&pos, &tip, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
             })
             .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::ObstacleSpec;
+
+    /// The closed-form link–ball distance agrees with parry's GJK (the independent reference)
+    /// over a 61 × 61 grid of configurations, for bricks and capsules, both arms, balls near and
+    /// far, and leaves the polygons to GJK unchanged.
+    #[test]
+    fn closed_form_ball_distance_matches_gjk() {
+        let specs = [
+            ObstacleSpec::Circle { name: None, center_m: [0.45, 0.2], radius_m: 0.05 },
+            ObstacleSpec::Circle { name: None, center_m: [-0.2, 0.6], radius_m: 0.12 },
+            ObstacleSpec::Circle { name: None, center_m: [0.05, -0.3], radius_m: 0.02 },
+            ObstacleSpec::Rect { name: None, center_m: [-0.5, -0.4], size_m: [0.2, 0.1], angle_deg: 30.0 },
+        ];
+        for arm in [Arm::sim(), Arm::lab()] {
+            let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+            for shape in [BodyShape::Brick, BodyShape::Capsule] {
+                let checker = Checker::with_link_body(&arm, &obstacles, shape);
+                let (mut worst, mut touching) = (0.0f64, 0usize);
+                for i in 0..61 {
+                    for j in 0..61 {
+                        let q = JointPos::new(-3.0 + 0.1 * f64::from(i), -3.0 + 0.1 * f64::from(j));
+                        let poses = arm.link_poses(q);
+                        for link in 0..2 {
+                            for e in &checker.entries {
+                                let fast = checker.distance(link, &poses.get(link), &mut None, e);
+                                let gjk = checker.distance_parry(link, &poses.get(link), e);
+                                worst = worst.max((fast - gjk).abs());
+                                touching += usize::from(gjk == 0.0);
+                                assert_eq!(fast == 0.0, gjk == 0.0, "{q:?} link {link}: {fast} vs {gjk}");
+                            }
+                        }
+                    }
+                }
+                assert!(worst < 1e-9, "{shape:?}: worst difference {worst} m");
+                assert!(touching > 0, "the grid reaches intersecting poses too");
+            }
+        }
     }
 }

@@ -593,15 +593,8 @@ impl CSpace {
     pub fn segment_clear_exact(&self, a: JointPos, b: JointPos, clearance_m: f64) -> bool {
         let lim = &self.grid.limits;
         let need = self.params.margin_m + clearance_m;
-        // a colliding segment usually collides at its middle or quarters: test those points first
-        // (one exact evaluation each) before the advancement, which needs many steps to close in
-        lim.contains(a)
-            && lim.contains(b)
-            && (a == b
-                || [0.5, 0.25, 0.75].iter().all(|&t| {
-                    exact::point_free(&self.checker, self.bodies(), need, twolink_kin::interpolate(a, b, t))
-                }))
-            && exact::advance(&self.checker, self.bodies(), need, a, b).is_ok()
+        // breadth-first from the middle: a colliding segment is refused after a few evaluations
+        lim.contains(a) && lim.contains(b) && exact::covered(&self.checker, self.bodies(), need, a, b)
     }
 
     /// Where the exact segment check of [`CSpace::segment_free_exact`] first stops along

@@ -17,6 +17,12 @@
 //! Joint boxes are joint-space sets: the segment is tested against each closed box directly
 //! (slab clipping), no tolerance.
 //!
+//! The yes/no checks (`CSpace::segment_free_exact`, `segment_clear_exact`, `ExactSpace`) apply
+//! the same bound breadth-first ([`covered`]): the middle first, each sample covering both of its
+//! sides, the middles of what is left next, so a colliding segment is refused after a few
+//! evaluations wherever it collides. The checks that say *where* a segment first collides
+//! (`segment_contact_exact`) advance from `t = 0` as above.
+//!
 //! **Tolerance** ε = [`EXACT_EPS_M`] = 1e-6 m (1 µm):
 //! - *free* means every configuration of the closed segment keeps every link (or the tip) at
 //!   least `m + ε/2` from every obstacle, and no configuration is in a joint box;
@@ -156,6 +162,51 @@ pub(crate) fn advance(
         t += step;
     }
     Err(Stop::Budget(t))
+}
+
+/// The yes/no form of [`advance`]: true when the segment is free. The same bound, applied
+/// breadth-first: the middle of `[0, 1]` is measured, its clearance covers `[t − r, t + r]`
+/// (`r` = the smaller of `(c_k − m − ε/2)/v_k`), and the middles of the uncovered parts are
+/// measured next. A sample within `m + ε` answers *not free* at once, so a colliding segment
+/// is usually refused after a few evaluations wherever it collides, and each sample of a free
+/// segment covers both of its sides. At most [`MAX_EVALS`] evaluations, then *not free*.
+pub(crate) fn covered(checker: &Checker, bodies: Bodies, need_m: f64, a: JointPos, b: JointPos) -> bool {
+    if first_box_entry(checker, a, b).is_some() {
+        return false;
+    }
+    let v = motion(checker.arm(), checker.reach(), bodies, a, b);
+    let eps = EXACT_EPS_M;
+    let mut open = std::collections::VecDeque::from([(0.0f64, 1.0f64)]);
+    let mut evals = 0usize;
+    while let Some((lo, hi)) = open.pop_front() {
+        if evals >= MAX_EVALS {
+            return false;
+        }
+        evals += 1;
+        let (t, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let q = interpolate(a, b, t);
+        // beyond this distance the whole interval is covered: no need to measure further
+        let cap = [need_m + eps + v[0] * half + eps, need_m + eps + v[1] * half + eps];
+        let dist = match bodies {
+            Bodies::Links => checker.link_distances(q, cap),
+            Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
+        };
+        let mut r = f64::INFINITY;
+        for k in 0..2 {
+            let slack = dist[k] - need_m;
+            if slack <= eps {
+                return false;
+            }
+            if v[k] > 0.0 {
+                r = r.min((slack - 0.5 * eps) / v[k]);
+            }
+        }
+        if r < half {
+            open.push_back((lo, t - r));
+            open.push_back((t + r, hi));
+        }
+    }
+    true
 }
 
 /// The contacts at a stop: within `need + ε` of the obstacles (or the box) at `q`.

@@ -84,7 +84,7 @@ impl ExactSpace {
     pub fn segment_free_exact(&self, a: JointPos, b: JointPos) -> bool {
         self.limits.contains(a)
             && self.limits.contains(b)
-            && exact::advance(&self.checker, self.bodies, self.margin_m, a, b).is_ok()
+            && exact::covered(&self.checker, self.bodies, self.margin_m, a, b)
     }
 
     /// What collides at `q` with the margin: which link (or the tip, or the configuration in a
