@@ -77,5 +77,10 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // criterion's plots are drawn by plotters with the workspace's embedded font
+    config = { twolink::register_fonts(); Criterion::default() };
+    targets = bench
+}
 criterion_main!(benches);

@@ -11,7 +11,9 @@ use std::fmt;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
 use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon as ParryPolygon, Cuboid, Shape};
-use twolink_kin::{Arm, Isometry2, JointPos, Point2};
+use twolink_kin::{Arm, Isometry2, JointPos, Point2, Vector2};
+
+use crate::geom::{self, ConvexPolygon};
 
 use crate::obstacle::{Geometry, Obstacles};
 use crate::spec::BodyShape;
@@ -96,7 +98,8 @@ enum LinkShape {
 #[derive(Clone, Debug)]
 enum ParryShape {
     Ball(Pose, Ball),
-    Polygon(ParryPolygon),
+    /// parry's polygon and ours (the closed-form distance uses ours).
+    Polygon(ParryPolygon, ConvexPolygon),
 }
 
 #[derive(Clone, Debug)]
@@ -200,7 +203,7 @@ impl Checker {
                             match ParryPolygon::from_convex_polyline_unmodified(pts.clone())
                                 .or_else(|| ParryPolygon::from_convex_hull(&pts))
                             {
-                                Some(poly) => ParryShape::Polygon(poly),
+                                Some(poly) => ParryShape::Polygon(poly, p.clone()),
                                 // a sliver parry cannot represent: its bounding disk (conservative)
                                 None => {
                                     let (c, r) = p.bounding_circle();
@@ -225,6 +228,7 @@ impl Checker {
         &self.arm
     }
 
+    #[cfg(test)]
     fn link_pose(&self, world_from_link: Isometry2, link: usize) -> Pose {
         let offset_x = match &self.links[link] {
             LinkShape::Cuboid(_, x) => *x,
@@ -235,15 +239,22 @@ impl Checker {
     }
 
     /// Distance between link `link` (at `world_from_link`) and an obstacle entry, metres (0 when
-    /// they intersect). A ball (a circle obstacle) is measured in closed form in the link's frame:
-    /// the distance from its centre to the brick (the rectangle `|x − x_c| ≤ h_x`, `|y| ≤ h_y`) or
-    /// to the capsule's axis segment, less the radii. A convex polygon goes to parry's GJK with
-    /// the link's parry pose, built once per link on first need (`pose`).
-    fn distance(&self, link: usize, world_from_link: &Isometry2, pose: &mut Option<Pose>, e: &Entry) -> f64 {
-        let body: &dyn Shape = match &self.links[link] {
-            LinkShape::Cuboid(c, _) => c,
-            LinkShape::Capsule(c) => c,
-        };
+    /// they intersect), in closed form (no GJK):
+    /// - a ball (a circle obstacle), in the link's frame: the distance from its centre to the
+    ///   brick (the rectangle `|x − x_c| ≤ h_x`, `|y| ≤ h_y`) or to the capsule's axis segment,
+    ///   less the radii;
+    /// - a convex polygon: the separating-axis test, then the smallest vertex–edge distance
+    ///   (`geom::convex_distance`) against the brick's four corners, or against the capsule's axis
+    ///   segment less its radius.
+    ///
+    /// `brick` caches the brick's world corners and outward normals for the next obstacle.
+    fn distance(
+        &self,
+        link: usize,
+        world_from_link: &Isometry2,
+        brick: &mut Option<([Point2; 4], [Vector2; 4])>,
+        e: &Entry,
+    ) -> f64 {
         e.shapes
             .iter()
             .map(|s| match s {
@@ -264,13 +275,28 @@ impl Checker {
                     };
                     (d - b.radius).max(0.0)
                 }
-                ParryShape::Polygon(poly) => {
-                    let pose = *pose.get_or_insert_with(|| self.link_pose(*world_from_link, link));
-                    // every pair used here (cuboid or capsule against a convex polygon) is
-                    // supported; an unsupported answer would be a parry regression and counts as
-                    // touching
-                    query::distance(&pose, body, &Pose::identity(), poly).map(|d| d.distance).unwrap_or(0.0)
-                }
+                ParryShape::Polygon(_, poly) => match &self.links[link] {
+                    LinkShape::Cuboid(c, offset_x) => {
+                        let (corners, normals) = brick.get_or_insert_with(|| {
+                            let (hx, hy) = (c.half_extents.x, c.half_extents.y);
+                            // counter-clockwise; edge k's outward normal is R·(x̂, ŷ, −x̂, −ŷ)[k]
+                            let corners = [(hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
+                                .map(|(x, y)| world_from_link * Point2::new(offset_x + x, y));
+                            let r = world_from_link.rotation;
+                            let (x, y) = (Vector2::new(r.re, r.im), Vector2::new(-r.im, r.re));
+                            (corners, [x, y, -x, -y])
+                        });
+                        geom::convex_distance(&corners[..], &normals[..], poly.vertices(), poly.normals())
+                    }
+                    LinkShape::Capsule(c) => {
+                        let (a, b) = (
+                            world_from_link * Point2::new(c.segment.a.x, c.segment.a.y),
+                            world_from_link * Point2::new(c.segment.b.x, c.segment.b.y),
+                        );
+                        (geom::segment_convex_distance(a, b, poly.vertices(), poly.normals()) - c.radius)
+                            .max(0.0)
+                    }
+                },
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -289,7 +315,7 @@ impl Checker {
             .map(|s| {
                 let (pos2, shape): (Pose, &dyn Shape) = match s {
                     ParryShape::Ball(p, b) => (*p, b),
-                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                    ParryShape::Polygon(poly, _) => (Pose::identity(), poly),
                 };
                 query::distance(&pose, body, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
             })
@@ -462,7 +488,7 @@ impl Checker {
             for s in &e.shapes {
                 let (pos2, shape): (Pose, &dyn Shape) = match s {
                     ParryShape::Ball(p, b) => (*p, b),
-                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                    ParryShape::Polygon(poly, _) => (Pose::identity(), poly),
                 };
                 let d = query::distance(&pos, &ball, &pos2, shape).map(|d| d.distance).unwrap_or(0.0);
                 best = best.min(d);
@@ -488,7 +514,7 @@ impl Checker {
                 .map(|s| {
                     let (pos2, shape): (Pose, &dyn Shape) = match s {
                         ParryShape::Ball(p, b) => (*p, b),
-                        ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                        ParryShape::Polygon(poly, _) => (Pose::identity(), poly),
                     };
                     query::distance(&pos, &ball, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
                 })
@@ -517,7 +543,7 @@ impl Checker {
             .map(|s| {
                 let (pos2, shape): (Pose, &dyn Shape) = match s {
                     ParryShape::Ball(p, b) => (*p, b),
-                    ParryShape::Polygon(poly) => (Pose::identity(), poly),
+                    ParryShape::Polygon(poly, _) => (Pose::identity(), poly),
                 };
                 query::distance(&pos, &tip, &pos2, shape).map(|d| d.distance).unwrap_or(0.0)
             })
@@ -530,11 +556,12 @@ mod tests {
     use super::*;
     use crate::spec::ObstacleSpec;
 
-    /// The closed-form link–ball distance agrees with parry's GJK (the independent reference)
-    /// over a 61 × 61 grid of configurations, for bricks and capsules, both arms, balls near and
-    /// far, and leaves the polygons to GJK unchanged.
+    /// The closed-form link–obstacle distances agree with parry's GJK (the independent
+    /// reference) over a 61 × 61 grid of configurations, for bricks and capsules, both arms,
+    /// balls and a rotated rectangle near and far: to 1e-9 m for bricks, to 1e-7 m for capsules
+    /// (GJK's own tolerance on a rounded shape), and always on whether they touch.
     #[test]
-    fn closed_form_ball_distance_matches_gjk() {
+    fn closed_form_distances_match_gjk() {
         let specs = [
             ObstacleSpec::Circle { name: None, center_m: [0.45, 0.2], radius_m: 0.05 },
             ObstacleSpec::Circle { name: None, center_m: [-0.2, 0.6], radius_m: 0.12 },
@@ -561,7 +588,8 @@ mod tests {
                         }
                     }
                 }
-                assert!(worst < 1e-9, "{shape:?}: worst difference {worst} m");
+                let tolerance = if shape == BodyShape::Brick { 1e-9 } else { 1e-7 };
+                assert!(worst < tolerance, "{shape:?}: worst difference {worst} m");
                 assert!(touching > 0, "the grid reaches intersecting poses too");
             }
         }

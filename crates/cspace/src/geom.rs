@@ -103,6 +103,36 @@ pub(crate) fn convex_intersect(
     !(separated(a, a_normals, b) || separated(b, b_normals, a))
 }
 
+/// Distance between two closed convex polygons (counter-clockwise vertex lists with their
+/// outward edge normals), metres: 0 when they share a point ([`convex_intersect`]), else the
+/// smallest distance from a vertex of either to an edge of the other (where the distance of two
+/// disjoint convex polygons is attained).
+pub(crate) fn convex_distance(
+    a: &[Point2],
+    a_normals: &[Vector2],
+    b: &[Point2],
+    b_normals: &[Vector2],
+) -> f64 {
+    if convex_intersect(a, a_normals, b, b_normals) {
+        return 0.0;
+    }
+    fn vertex_edge_sq(p: &[Point2], q: &[Point2]) -> f64 {
+        let n = q.len();
+        p.iter()
+            .flat_map(|v| (0..n).map(move |k| segment_distance_sq(*v, q[k], q[(k + 1) % n])))
+            .fold(f64::INFINITY, f64::min)
+    }
+    vertex_edge_sq(a, b).min(vertex_edge_sq(b, a)).sqrt()
+}
+
+/// Distance from the segment `p`–`q` (`p ≠ q`) to a closed convex polygon, metres: the segment
+/// as a two-vertex polygon with normals `±n` in [`convex_distance`].
+pub(crate) fn segment_convex_distance(p: Point2, q: Point2, b: &[Point2], b_normals: &[Vector2]) -> f64 {
+    let d = q - p;
+    let n = Vector2::new(d.y, -d.x) / d.norm();
+    convex_distance(&[p, q], &[n, -n], b, b_normals)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
