@@ -231,6 +231,11 @@ impl ImageFrame {
     }
 }
 
+/// The tip travel between two points of the measured tip trail, metres.
+const TRAIL_STEP_M: f64 = 1e-3;
+/// The travel between two points of the C-space trail, image pixels.
+const TRAIL_STEP_PX: f64 = 0.5;
+
 /// An MCAP log being written. Create with [`McapLog::create`] (the arm alone) or
 /// [`McapLog::create_with_scene`], feed with [`McapLog::write`] (the runner does it when given
 /// the log), close with [`McapLog::finish`].
@@ -565,9 +570,18 @@ impl McapLog {
                 tf.rotation = Some(about_z(theta));
             }
             put(counts, range, Topic::Tf, &self.ch.tf, &self.tf, t_ns);
-            self.tip_trail.push(self.arm.tip(s.measured));
+            // the trails keep a point only once it has moved on from the last one kept (1 mm of
+            // tip travel, half a pixel of the C-space image): a resting arm adds nothing, and the
+            // republished trails stay a few hundred points
+            let tip = self.arm.tip(s.measured);
+            if self.tip_trail.last().is_none_or(|p| (tip - p).norm() >= TRAIL_STEP_M) {
+                self.tip_trail.push(tip);
+            }
             if let Some(image) = &self.image {
-                self.image_trail.push(image.pixel(s.measured));
+                let px = image.pixel(s.measured);
+                if self.image_trail.last().is_none_or(|p| (px.x - p.x).hypot(px.y - p.y) >= TRAIL_STEP_PX) {
+                    self.image_trail.push(px);
+                }
             }
         }
         if k.is_multiple_of(u64::from(self.opts.scene_every)) {
