@@ -1,12 +1,15 @@
 //! Trajectories and control: sampling the thesis' 10 s, 3-segment quintic trajectory at 1 kHz
-//! (10 001 rows), one `sample` call, one PID step, one two-joint controller step with
-//! feed-forward, and the step metrics of a 10 s response. `cargo bench --bench ctrl`.
+//! (10 001 rows), one `sample` call, building the smooth (jerk-limited, no stops) motion through
+//! 10 waypoints, one PID step, one two-joint controller step with feed-forward, and the step
+//! metrics of a 10 s response. `cargo bench --bench ctrl`.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use twolink::ctrl::{ControlSpec, Pid, PidParams, StepMetrics, TorqueProfile, Trajectory, TrajectorySpec};
+use twolink::ctrl::{
+    ControlSpec, Pid, PidParams, StepMetrics, Timing, TorqueProfile, Trajectory, TrajectorySpec,
+};
 use twolink::kin::{Arm, JointPos};
 
 fn thesis_path() -> [JointPos; 4] {
@@ -29,6 +32,21 @@ fn ctrl(c: &mut Criterion) {
     });
     c.bench_function("trajectory_table_10s_1khz_3_segments", |b| b.iter(|| black_box(&traj).table()));
     c.bench_function("trajectory_sample", |b| b.iter(|| traj.sample(black_box(3.7))));
+
+    // 10 waypoints on a wide zig-zag, the lab drive's deliverable limits (docs/control.md)
+    let zigzag: Vec<JointPos> =
+        (0..10).map(|k| JointPos::new(-2.0 + 0.45 * k as f64, if k % 2 == 0 { -0.8 } else { 0.9 })).collect();
+    let smooth = TrajectorySpec {
+        timing: Timing::Smooth,
+        max_velocity_rad_s: Some([1.571, 1.571]),
+        max_acceleration_rad_s2: Some([1.236, 11.89]),
+        max_jerk_rad_s3: Some([8.24, 79.2]),
+        ..TrajectorySpec::default()
+    };
+    Trajectory::new(&zigzag, &smooth).expect("a smooth motion");
+    c.bench_function("trajectory_smooth_10_waypoints", |b| {
+        b.iter(|| Trajectory::new(black_box(&zigzag), black_box(&smooth)))
+    });
 
     let arm = Arm::sim();
     let table = traj.table();

@@ -119,6 +119,38 @@ fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b: JointPos) 
     }
 }
 
+/// The span of `t` on either side of `q` that the clearance at `q` covers: every body moving at
+/// most `v` (per unit of `t`) stays farther than `need + ε/2` for that long; `None` when a body is
+/// within `need + ε` at `q`. Distances are measured only up to what covers `wanted` (the rest of
+/// the segment or interval): beyond that, no need to measure further.
+#[inline]
+fn clear_span(
+    checker: &Checker,
+    bodies: Bodies,
+    need_m: f64,
+    v: [f64; 2],
+    q: JointPos,
+    wanted: f64,
+) -> Option<f64> {
+    let eps = EXACT_EPS_M;
+    let cap = [need_m + eps + v[0] * wanted + eps, need_m + eps + v[1] * wanted + eps];
+    let dist = match bodies {
+        Bodies::Links => checker.link_distances(q, cap),
+        Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
+    };
+    let mut span = f64::INFINITY;
+    for k in 0..2 {
+        let slack = dist[k] - need_m;
+        if slack <= eps {
+            return None;
+        }
+        if v[k] > 0.0 {
+            span = span.min((slack - 0.5 * eps) / v[k]);
+        }
+    }
+    Some(span)
+}
+
 /// Conservative advancement along `a → b` (both ends assumed inside the limits): `Ok(())` when
 /// every configuration keeps each body farther than `need + ε/2` from every workspace obstacle
 /// and outside every joint box, else where it stopped.
@@ -132,27 +164,11 @@ pub(crate) fn advance(
     let t_box = first_box_entry(checker, a, b);
     let t_end = t_box.unwrap_or(1.0);
     let v = motion(checker.arm(), checker.reach(), bodies, a, b);
-    let eps = EXACT_EPS_M;
     let mut t = 0.0f64;
     for _ in 0..MAX_EVALS {
-        let q = interpolate(a, b, t);
-        // beyond this distance the rest of the segment is covered: no need to measure further
-        let rest = 1.0 - t;
-        let cap = [need_m + eps + v[0] * rest + eps, need_m + eps + v[1] * rest + eps];
-        let dist = match bodies {
-            Bodies::Links => checker.link_distances(q, cap),
-            Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
+        let Some(step) = clear_span(checker, bodies, need_m, v, interpolate(a, b, t), 1.0 - t) else {
+            return Err(Stop::Near(t));
         };
-        let mut step = f64::INFINITY;
-        for k in 0..2 {
-            let slack = dist[k] - need_m;
-            if slack <= eps {
-                return Err(Stop::Near(t));
-            }
-            if v[k] > 0.0 {
-                step = step.min((slack - 0.5 * eps) / v[k]);
-            }
-        }
         if t + step >= t_end {
             return match t_box {
                 Some(tb) => Err(Stop::Box(tb)),
@@ -175,7 +191,6 @@ pub(crate) fn covered(checker: &Checker, bodies: Bodies, need_m: f64, a: JointPo
         return false;
     }
     let v = motion(checker.arm(), checker.reach(), bodies, a, b);
-    let eps = EXACT_EPS_M;
     let mut open = std::collections::VecDeque::from([(0.0f64, 1.0f64)]);
     let mut evals = 0usize;
     while let Some((lo, hi)) = open.pop_front() {
@@ -184,23 +199,9 @@ pub(crate) fn covered(checker: &Checker, bodies: Bodies, need_m: f64, a: JointPo
         }
         evals += 1;
         let (t, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-        let q = interpolate(a, b, t);
-        // beyond this distance the whole interval is covered: no need to measure further
-        let cap = [need_m + eps + v[0] * half + eps, need_m + eps + v[1] * half + eps];
-        let dist = match bodies {
-            Bodies::Links => checker.link_distances(q, cap),
-            Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
+        let Some(r) = clear_span(checker, bodies, need_m, v, interpolate(a, b, t), half) else {
+            return false;
         };
-        let mut r = f64::INFINITY;
-        for k in 0..2 {
-            let slack = dist[k] - need_m;
-            if slack <= eps {
-                return false;
-            }
-            if v[k] > 0.0 {
-                r = r.min((slack - 0.5 * eps) / v[k]);
-            }
-        }
         if r < half {
             open.push_back((lo, t - r));
             open.push_back((t + r, hi));
