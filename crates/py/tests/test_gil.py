@@ -48,11 +48,13 @@ def ticks_during(call):
 )
 def test_heavy_calls_release_the_gil(name, clutter, clutter_cs, fine_cs):
     fine = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.12)
+    # the C-space build is optimised even in dev builds: a finer grid keeps the call long
+    finer = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.05)
     q = clutter.queries[0]
     # one long call each (many short calls would let the ticker run between them anyway)
     calls = {
         "roadmap": lambda: twolink.Roadmap.build(clutter_cs, nodes=20000),
-        "cspace": lambda: fine.cspace(),
+        "cspace": lambda: finer.cspace(),
         "grid": lambda: twolink.plan_grid(fine_cs, q["start_rad"], q["goal_rad"]),
     }
     elapsed, inside = ticks_during(calls[name])

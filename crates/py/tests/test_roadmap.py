@@ -45,13 +45,7 @@ def test_build_is_seeded_and_every_edge_is_free(clutter_cs, clutter_rm):
 
 
 @pytest.mark.parametrize("method", ["astar", "random-walk", "grid"])
-@pytest.mark.parametrize(
-    "cost",
-    [
-        "joint",
-        "tip",
-    ],
-)
+@pytest.mark.parametrize("cost", ["joint", "tip"])
 def test_query_paths_are_free(clutter, clutter_cs, clutter_rm, method, cost):
     q = clutter.queries[0]
     try:
@@ -62,7 +56,8 @@ def test_query_paths_are_free(clutter, clutter_cs, clutter_rm, method, cost):
         assert (method, cost) == ("random-walk", "tip")
         assert e.reason.startswith("the random walk found no path in 20 walks") and "A* on the same roadmap" in e.reason
         return
-    assert p.source == method
+    # the thesis' walk dead-ends here (see above), and the default grid fallback answers
+    assert p.source == ("grid" if (method, cost) == ("random-walk", "tip") else method)
     assert_path_free(clutter_cs, p.waypoints, q["start_rad"], q["goal_rad"])
     assert_path_free(clutter_cs, p.raw, q["start_rad"], q["goal_rad"])
     w = p.waypoints
