@@ -34,14 +34,16 @@ test-js:
 
 # `plan serve` in a real browser: Debian's Chromium (installed when missing; never
 # `playwright install`) driven by Playwright's Python client from .venv, against the debug `plan`
-# binary that `cargo test` built; paths are re-checked with the binding.
+# binary that `cargo test` built; paths are re-checked with the binding. The binary comes from
+# `cargo test --no-run`, a no-op after `cargo test`: `cargo build --bin plan` resolves the
+# dependencies' features for the root package alone and compiled the whole tree again.
 $(VENV)/.browser-ready: $(VENV)/.ready tests/browser/requirements.txt
 	tests/browser/ensure-chromium.sh
 	$(PY) -m pip install --quiet -r tests/browser/requirements.txt
 	touch $@
 
 test-browser: python-binding $(VENV)/.browser-ready
-	cargo build --locked --bin plan
+	cargo test --locked --no-run
 	$(PY) -m pytest -q tests/browser/test_serve.py
 
 # The page's speed on the release binary (docs/benchmarks.md, "plan serve"): drag end to path
