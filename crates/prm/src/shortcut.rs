@@ -8,9 +8,10 @@
 //!    straight segment from `i` is free and costs no more than the sub-path `i..j` replaces that
 //!    sub-path; continue from `j`.
 //! 2. **Corner cutting.** At each interior waypoint `v` between `a` and `b`, try the points
-//!    `a' = v + t(a − v)`, `b' = v + t(b − v)` for `t = ½, ¼, ⅛, 1/16`: if `a'–b'` is free (and
-//!    `a–a'`, `b'–b`, checked again) and `a, a', b', b` is cheaper than `a, v, b` by at least
-//!    0.2 % of the path's cost ([`MIN_CUT_GAIN`]), the corner `v` becomes the two points `a', b'`.
+//!    `a' = v + t(a − v)`, `b' = v + t(b − v)` for `t = ½, ¼, ⅛, 1/16`: if `a'–b'` is free
+//!    (`a–a'` and `b'–b` are parts of the path's own segments) and `a, a', b', b` is cheaper than
+//!    `a, v, b` by at least 0.2 % of the path's cost ([`MIN_CUT_GAIN`]), the corner `v` becomes
+//!    the two points `a', b'`.
 //!    Two passes, then step 1 again.
 //!
 //! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
@@ -150,7 +151,9 @@ fn cut_corners(
         for &t in cuts {
             let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
             let new = cost.of(a, a2) + cost.of(a2, b2) + cost.of(b2, b);
-            if new < old - min_gain && free(a2, b2) && free(a, a2) && free(b2, b) {
+            // `a–a'` and `b'–b` lie on `a–v` and `v–b`, which the path already passed: only the
+            // new segment is checked (and every returned path is checked exactly again)
+            if new < old - min_gain && free(a2, b2) {
                 cut = Some((a2, b2));
                 break;
             }

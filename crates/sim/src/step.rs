@@ -48,12 +48,7 @@ pub fn step_test(
             problem: format!("{} is not a joint (1 or 2)", joint + 1),
         });
     }
-    if !target_rad.is_finite() {
-        return Err(Error::Invalid {
-            field: "target_rad".into(),
-            problem: format!("{target_rad} is not finite"),
-        });
-    }
+    twolink_kin::param::finite("target_rad", target_rad)?;
     let mut to = JointPos::ZERO;
     if joint == 0 {
         to.q1 = target_rad;
