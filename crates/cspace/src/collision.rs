@@ -440,17 +440,19 @@ impl Checker {
 
     /// The contacts of the joint boxes containing `q`.
     pub(crate) fn box_contacts(&self, q: JointPos) -> Vec<Contact> {
-        self.boxes
-            .iter()
-            .filter(|b| (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2))
-            .map(|b| Contact {
-                part: Part::Joints,
-                obstacle: b.index,
-                kind: b.kind,
-                name: b.name.clone(),
-                distance_m: 0.0,
+        (0..self.boxes.len())
+            .filter(|&i| {
+                let b = &self.boxes[i];
+                (b.min.q1..=b.max.q1).contains(&q.q1) && (b.min.q2..=b.max.q2).contains(&q.q2)
             })
+            .map(|i| self.box_contact(i))
             .collect()
+    }
+
+    /// The contact with the joint box at position `i` of [`Checker::joint_boxes`].
+    pub(crate) fn box_contact(&self, i: usize) -> Contact {
+        let b = &self.boxes[i];
+        Contact { part: Part::Joints, obstacle: b.index, kind: b.kind, name: b.name.clone(), distance_m: 0.0 }
     }
 
     /// The distance of each link body at `q` to the nearest workspace obstacle, metres, each

@@ -631,6 +631,15 @@ impl CSpace {
         if contacts.is_empty() && !budget {
             contacts = exact::contacts_at(&self.checker, self.bodies(), need, at);
         }
+        // a box entered within rounding of where `at` is (or a face crossed within the box
+        // tolerance) is named even when `at` itself tests outside it
+        if let Stop::Box(_, i) = stop {
+            let c = self.checker.box_contact(i);
+            if !contacts.iter().any(|k| k.obstacle == c.obstacle) {
+                contacts.push(c);
+                contacts.sort_by_key(|c| (c.obstacle, c.part));
+            }
+        }
         Some(SegmentContact { t, at, contacts, budget })
     }
 }
@@ -638,10 +647,11 @@ impl CSpace {
 fn block_joint_boxes(grid: &mut Grid, obstacles: &Obstacles, certified: bool) {
     let (lo, step, [n1, n2]) = (grid.lo, grid.step, grid.shape);
     // certified: every cell whose closed square meets the box; otherwise cells whose centre is in it
-    let widen = if certified { 0.5 } else { 0.0 };
+    // and, in cell units, the exact segment check's box tolerance and a little for the division
+    let widen = if certified { 0.5 } else { 0.0 } + exact::JOINT_BOX_EPS_RAD / step + 1e-9;
     let range = |min: f64, max: f64, lo: f64, n: usize| {
-        let a = ((min - lo) / step - widen - 1e-9).ceil().max(0.0);
-        let b = ((max - lo) / step + widen + 1e-9).floor().min(n as f64 - 1.0);
+        let a = ((min - lo) / step - widen).ceil().max(0.0);
+        let b = ((max - lo) / step + widen).floor().min(n as f64 - 1.0);
         (a <= b).then_some((a as usize, b as usize))
     };
     for o in obstacles.iter() {

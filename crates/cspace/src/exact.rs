@@ -15,7 +15,9 @@
 //! distances exactly, jumps by the smaller of the two steps, and repeats until `t` passes 1; it
 //! stops with a contact as soon as a measured distance is within `m + ε` of an obstacle.
 //! Joint boxes are joint-space sets: the segment is tested against each closed box directly
-//! (slab clipping), no tolerance.
+//! (slab clipping). Each joint's ends decide exactly where they can (both beyond one face: no
+//! point of the segment is in the box); where a joint crosses a face, the crossing's `t` is a
+//! rounded division, and the box is grown by [`JOINT_BOX_EPS_RAD`] = 1e-12 rad for it.
 //!
 //! The yes/no checks (`CSpace::segment_free_exact`, `segment_clear_exact`, `ExactSpace`) apply
 //! the same bound breadth-first ([`covered`]): the middle first, each sample covering both of its
@@ -46,6 +48,11 @@ use crate::collision::{Checker, Contact};
 /// obstacle counts as a collision for the segment check (see the module doc).
 pub const EXACT_EPS_M: f64 = 1e-6;
 
+/// The exact check's tolerance against joint boxes, radians: a segment that comes within
+/// `JOINT_BOX_EPS_RAD` of a box while crossing one of its faces counts as entering it (the
+/// crossing's `t` rounds; see the module doc). A point check has no tolerance.
+pub const JOINT_BOX_EPS_RAD: f64 = 1e-12;
+
 /// The most distance evaluations one segment check makes before it answers *not free*.
 pub const MAX_EVALS: usize = 1 << 20;
 
@@ -63,8 +70,8 @@ pub(crate) enum Bodies {
 pub(crate) enum Stop {
     /// A configuration within `need + ε` of a workspace obstacle at this `t`.
     Near(f64),
-    /// The segment enters a joint box at this `t`.
-    Box(f64),
+    /// The segment enters a joint box at this `t`: the box's position among the checker's boxes.
+    Box(f64, usize),
     /// The evaluation budget ran out at this `t`.
     Budget(f64),
 }
@@ -72,38 +79,47 @@ pub(crate) enum Stop {
 impl Stop {
     pub fn t(self) -> f64 {
         match self {
-            Stop::Near(t) | Stop::Box(t) | Stop::Budget(t) => t,
+            Stop::Near(t) | Stop::Box(t, _) | Stop::Budget(t) => t,
         }
     }
 }
 
-/// The first `t ∈ [0, 1]` at which `a + t·(b − a)` lies in a closed joint box, if any.
-fn first_box_entry(checker: &Checker, a: JointPos, b: JointPos) -> Option<f64> {
-    let d = b - a;
-    let mut first: Option<f64> = None;
-    for (min, max) in checker.joint_boxes() {
+/// The first `t ∈ [0, 1]` at which `a + t·(b − a)` lies in (or within [`JOINT_BOX_EPS_RAD`] of) a
+/// closed joint box, and that box's position among the checker's boxes; `None` when there is none.
+///
+/// Per joint, the ends decide exactly where they can: both beyond the same face of the box's
+/// slab, no point of the segment is in it (and no interpolated point either: `interpolate` stays
+/// between the ends); both within the slab, every point is. Only a joint whose ends lie on two
+/// sides of a face needs the `t` at which it crosses; that division rounds, so the slab is grown
+/// by the tolerance there, which keeps a segment passing a box corner within rounding of it from
+/// being called free.
+fn first_box_entry(checker: &Checker, a: JointPos, b: JointPos) -> Option<(f64, usize)> {
+    let mut first: Option<(f64, usize)> = None;
+    for (i, (min, max)) in checker.joint_boxes().enumerate() {
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         let mut hit = true;
         for k in 0..2 {
-            let (p, dk, mn, mx) = (a[k], d[k], min[k], max[k]);
-            if dk == 0.0 {
-                if !(p >= mn && p <= mx) {
-                    hit = false;
-                    break;
-                }
-            } else {
-                let (t0, t1) = ((mn - p) / dk, (mx - p) / dk);
-                let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
-                lo = lo.max(t0);
-                hi = hi.min(t1);
-                if lo > hi {
-                    hit = false;
-                    break;
-                }
+            let (p, e, mn, mx) = (a[k], b[k], min[k], max[k]);
+            if (p < mn && e < mn) || (p > mx && e > mx) {
+                hit = false;
+                break;
+            }
+            if (mn..=mx).contains(&p) && (mn..=mx).contains(&e) {
+                continue;
+            }
+            // the ends are on two sides of a face, so e ≠ p
+            let dk = e - p;
+            let (t0, t1) = ((mn - JOINT_BOX_EPS_RAD - p) / dk, (mx + JOINT_BOX_EPS_RAD - p) / dk);
+            let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+            lo = lo.max(t0);
+            hi = hi.min(t1);
+            if lo > hi {
+                hit = false;
+                break;
             }
         }
-        if hit {
-            first = Some(first.map_or(lo, |f| f.min(lo)));
+        if hit && first.is_none_or(|(f, _)| lo < f) {
+            first = Some((lo, i));
         }
     }
     first
@@ -162,7 +178,7 @@ pub(crate) fn advance(
     b: JointPos,
 ) -> Result<(), Stop> {
     let t_box = first_box_entry(checker, a, b);
-    let t_end = t_box.unwrap_or(1.0);
+    let t_end = t_box.map_or(1.0, |(t, _)| t);
     let v = motion(checker.arm(), checker.reach(), bodies, a, b);
     let mut t = 0.0f64;
     for _ in 0..MAX_EVALS {
@@ -171,7 +187,7 @@ pub(crate) fn advance(
         };
         if t + step >= t_end {
             return match t_box {
-                Some(tb) => Err(Stop::Box(tb)),
+                Some((tb, i)) => Err(Stop::Box(tb, i)),
                 None => Ok(()),
             };
         }

@@ -1209,7 +1209,8 @@ fn exact_segment_against_joint_boxes_limits_and_nan() {
     let through_corner = (JointPos::new(0.0, 0.5), JointPos::new(0.5, 0.0));
     assert!(!cs.segment_free_exact(through_corner.0, through_corner.1));
     let c = cs.segment_contact_exact(through_corner.0, through_corner.1).unwrap();
-    assert!((c.t - 0.5).abs() < 1e-12 && c.contacts[0].part == Part::Joints, "{c:?}");
+    // (the crossing is found within JOINT_BOX_EPS_RAD of the faces: 2e-12 of t at 0.5 rad per unit)
+    assert!((c.t - 0.5).abs() < 1e-11 && c.contacts[0].part == Part::Joints, "{c:?}");
     let beside = (JointPos::new(0.0, 0.51), JointPos::new(0.51, 0.0));
     assert!(
         cs.segment_free_exact(beside.0, beside.1) && cs.segment_contact_exact(beside.0, beside.1).is_none()
@@ -1227,4 +1228,65 @@ fn exact_segment_against_joint_boxes_limits_and_nan() {
     // a point segment is its point
     let q = JointPos::new(1.0, 1.0);
     assert!(cs.segment_free_exact(q, q) && cs.is_free_exact(q));
+}
+
+/// Segments that run along a joint box's face, or end next to it, one or a few ulps outside: the
+/// soak found a straight segment at `q2 = max + 1 ulp` that the exact check called free while
+/// `interpolate` put one of its points on the face, inside the closed box, and a segment ending
+/// one ulp below a face that it called blocked. The exact check must agree with every
+/// interpolated point, and a segment that only crosses a face within rounding of a corner is
+/// refused rather than called free.
+#[test]
+fn exact_segment_next_to_joint_box_faces_agrees_with_its_points() {
+    let arm = Arm::sim();
+    let (min, max) = ([0.5074951929447276, -0.5271362899215669], [1.572081867115735, -0.07380680521300881]);
+    let specs = [ObstacleSpec::JointBox { name: None, min_rad: min, max_rad: max }];
+    let obstacles = Obstacles::from_specs(&arm, &specs, here()).unwrap();
+    let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+    let up = |x: f64, n: i32| (0..n).fold(x, |x, _| x.next_up());
+    let down = |x: f64, n: i32| (0..n).fold(x, |x, _| x.next_down());
+    // along the upper q2 face, 1–3 ulps above it, q1 across the box (the soak's case)
+    for n in 1..=3 {
+        let (a, b) = (JointPos::new(0.748009, up(max[1], n)), JointPos::new(0.807348, up(max[1], n)));
+        assert!(cs.segment_free_exact(a, b), "{n} ulps above the face");
+        assert!((0..=1000).all(|k| cs.is_free_exact(interpolate(a, b, k as f64 / 1000.0))));
+        // and on the face itself: in the closed box
+        let on = JointPos::new(a.q1, max[1]);
+        assert!(!cs.segment_free_exact(on, JointPos::new(b.q1, max[1])) && !cs.is_free_exact(on));
+    }
+    // from far below, ending 1 ulp below the lower q2 face (the soak's other case), and ending on it
+    let from = JointPos::new(0.67475631028424, -1.2);
+    for (end, free) in [(down(min[1], 1), true), (min[1], false)] {
+        let goal = JointPos::new(0.9, end);
+        assert_eq!(cs.segment_free_exact(from, goal), free, "end {end}");
+        assert_eq!(cs.segment_contact_exact(from, goal).is_none(), free);
+    }
+    // random segments through a ±4 ulp neighbourhood of the box's corners, either joint moving
+    // or not: free only when every interpolated point is, and a refusal names the box
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut free, mut refused) = (0, 0);
+    for _ in 0..20_000 {
+        let corner = [[min[0], max[0]][rng.random_range(0..2)], [min[1], max[1]][rng.random_range(0..2)]];
+        let jitter = |x: f64, rng: &mut ChaCha8Rng| {
+            let n = rng.random_range(-4..=4);
+            if n >= 0 { up(x, n) } else { down(x, -n) }
+        };
+        let through = JointPos::new(jitter(corner[0], &mut rng), jitter(corner[1], &mut rng));
+        let dir = JointPos::new(
+            [0.0, rng.random_range(-0.3..0.3)][rng.random_range(0..2)],
+            rng.random_range(-0.3..0.3),
+        );
+        let s = rng.random_range(0.0..1.0);
+        let (a, b) = (through - dir * s, through + dir * (1.0 - s));
+        if cs.segment_free_exact(a, b) {
+            free += 1;
+            let ts = (0..=64).map(|k| k as f64 / 64.0).chain([s]);
+            assert!(ts.map(|t| interpolate(a, b, t)).all(|q| cs.is_free_exact(q)), "{a} → {b}");
+        } else {
+            refused += 1;
+            let c = cs.segment_contact_exact(a, b).unwrap();
+            assert_eq!(c.contacts.iter().map(|c| c.part).collect::<Vec<_>>(), [Part::Joints], "{c:?}");
+        }
+    }
+    assert!(free > 1000 && refused > 1000, "{free} free, {refused} refused");
 }

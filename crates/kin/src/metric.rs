@@ -84,14 +84,17 @@ impl JointMetric {
     }
 }
 
-/// The point at fraction `t` of the straight joint-space segment from `a` to `b`
-/// (`t = 0` gives `a`, `t = 1` gives `b` exactly).
+/// The point at fraction `t ∈ [0, 1]` of the straight joint-space segment from `a` to `b`
+/// (`t = 0` gives `a`, `t = 1` gives `b` exactly, and each joint stays between its two ends: a
+/// joint that does not move keeps its value bit for bit).
 ///
 /// ```
 /// use twolink_kin::{interpolate, JointPos};
 /// let (a, b) = (JointPos::new(0.1, 0.2), JointPos::new(0.3, -0.7));
 /// assert_eq!(interpolate(a, b, 0.0), a);
 /// assert_eq!(interpolate(a, b, 1.0), b);
+/// let c = JointPos::new(0.9, -0.07380680521300881);
+/// assert!((1..100).all(|k| interpolate(c, JointPos::new(1.2, c.q2), k as f64 / 100.0).q2 == c.q2));
 /// ```
 #[inline]
 pub fn interpolate(a: JointPos, b: JointPos, t: f64) -> JointPos {
@@ -100,8 +103,13 @@ pub fn interpolate(a: JointPos, b: JointPos, t: f64) -> JointPos {
 
 #[inline]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    // Exact at both ends (unlike a + t·(b − a) at t = 1).
-    (1.0 - t) * a + t * b
+    // Exact at both ends (unlike a + t·(b − a) at t = 1), and never outside [a, b]: rounding
+    // could put (1 − t)·a + t·a an ulp off a, and a point of a segment one ulp into a joint box
+    // that the segment itself only touches from outside (cspace's exact segment check decides
+    // from the ends, so every interpolated point must stay between them). `max`/`min`, not
+    // `clamp`, which panics on NaN bounds.
+    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+    ((1.0 - t) * a + t * b).max(lo).min(hi)
 }
 
 impl Arm {

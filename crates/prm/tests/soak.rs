@@ -9,7 +9,8 @@
 //! cargo test --release -p twolink-prm --test soak -- --ignored --nocapture
 //! ```
 //!
-//! `TWOLINK_SOAK_SCENES` changes the number of scenes of the full run. Scene `k` is drawn from
+//! `TWOLINK_SOAK_SCENES` changes the number of scenes of the full run, `TWOLINK_SOAK_FIRST` the
+//! first one. Scene `k` is drawn from
 //! `ChaCha8Rng::seed_from_u64(SEED + k)`, so any one of them can be rerun alone.
 
 #[path = "soak/audit.rs"]
@@ -27,10 +28,10 @@ use scenario::{Options, Scenario};
 /// Seed of scene 0.
 const SEED: u64 = 0x50A4_0000;
 
-fn soak(scenes: u64, opts: &Options) -> Tally {
+fn soak(first: u64, scenes: u64, opts: &Options) -> Tally {
     let t0 = Instant::now();
     let mut tally = Tally::default();
-    for k in 0..scenes {
+    for k in first..first + scenes {
         let scenario = Scenario::draw(&mut ChaCha8Rng::seed_from_u64(SEED + k), opts);
         audit(&scenario, &mut tally, &format!("scene {k}"));
     }
@@ -45,7 +46,7 @@ fn soak(scenes: u64, opts: &Options) -> Tally {
 fn soak_small() {
     // to stay fast in debug builds: coarser dense checks than the full run's 0.1°, fewer
     // searches by tip length
-    let t = soak(20, &Options { dense_step_rad: 0.5f64.to_radians(), tip_cost: 0.1, ..Options::soak() });
+    let t = soak(0, 20, &Options { dense_step_rad: 0.5f64.to_radians(), tip_cost: 0.1, ..Options::soak() });
     assert!(t.is_clean(), "{}", t.violations.join("\n"));
     assert!(t.paths_checked > 0 && t.dense_checks > 0);
 }
@@ -54,6 +55,7 @@ fn soak_small() {
 #[ignore = "minutes in release: cargo test --release -p twolink-prm --test soak -- --ignored --nocapture"]
 fn soak_full() {
     let scenes = std::env::var("TWOLINK_SOAK_SCENES").ok().and_then(|s| s.parse().ok()).unwrap_or(10_000);
-    let t = soak(scenes, &Options::soak());
+    let first = std::env::var("TWOLINK_SOAK_FIRST").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
+    let t = soak(first, scenes, &Options::soak());
     assert!(t.is_clean(), "{}", t.violations.join("\n"));
 }
