@@ -182,16 +182,7 @@ impl Scene {
 
     fn validate(mut spec: SceneSpec, source: SourceMap, path: &Path, base_dir: &Path) -> Result<Scene> {
         let arm = spec.arm.build().map_err(|e| {
-            let field = match &e {
-                twolink_kin::Error::NonFinite { field, .. }
-                | twolink_kin::Error::OutOfRange { field, .. } => {
-                    format!("arm.{field}")
-                }
-                twolink_kin::Error::LimitsNotOrdered { joint, .. } => {
-                    format!("arm.joint_limits_deg[{joint}]")
-                }
-                _ => "arm".into(),
-            };
+            let field = e.field().map_or_else(|| "arm".into(), |f| format!("arm.{f}"));
             source.error_at(&field, format!("arm.{e}"))
         })?;
         let cs = &spec.cspace;
@@ -269,45 +260,27 @@ impl Scene {
     }
 }
 
+/// A crate's error located in the scene at the field it names (each crate's `Error::field`), or
+/// at `table` when it names none.
+fn located(source: &SourceMap, field: Option<&str>, table: &str, e: &dyn std::fmt::Display) -> Error {
+    source.error_at(field.unwrap_or(table), e.to_string())
+}
+
 /// Locates a cspace error (obstacles, `[cspace]`).
 pub(crate) fn cspace_error(source: &SourceMap, e: &twolink_cspace::Error) -> Error {
-    let field = match e {
-        twolink_cspace::Error::Obstacle { obstacle, field, .. } => {
-            format!("obstacles[{}].{field}", obstacle.index)
-        }
-        twolink_cspace::Error::Image { obstacle, .. } => format!("obstacles[{}].image", obstacle.index),
-        twolink_cspace::Error::Param { field, .. } => format!("cspace.{field}"),
-        _ => "obstacles".into(),
-    };
-    source.error_at(&field, e.to_string())
+    located(source, e.field().as_deref(), "obstacles", e)
 }
 
 fn prm_error(source: &SourceMap, e: &twolink_prm::Error) -> Error {
-    let field = match e {
-        twolink_prm::Error::Param { field, .. } => field.clone(),
-        _ => "roadmap".into(),
-    };
-    source.error_at(&field, e.to_string())
+    located(source, e.field().as_deref(), "roadmap", e)
 }
 
 fn ctrl_error(source: &SourceMap, e: &twolink_ctrl::Error) -> Error {
-    let field = match e {
-        twolink_ctrl::Error::NonFinite { field, .. }
-        | twolink_ctrl::Error::OutOfRange { field, .. }
-        | twolink_ctrl::Error::Invalid { field, .. } => field.clone(),
-        _ => "trajectory".into(),
-    };
-    source.error_at(&field, e.to_string())
+    located(source, e.field(), "trajectory", e)
 }
 
 fn sim_error(source: &SourceMap, e: &twolink_sim::Error) -> Error {
-    let field = match e {
-        twolink_sim::Error::NonFinite { field, .. }
-        | twolink_sim::Error::OutOfRange { field, .. }
-        | twolink_sim::Error::Invalid { field, .. } => field.clone(),
-        _ => "plant".into(),
-    };
-    source.error_at(&field, e.to_string())
+    located(source, e.field(), "plant", e)
 }
 
 /// Locates a cspace error of the pipeline (a grid too large for the resolution) in the scene.

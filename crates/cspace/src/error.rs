@@ -76,6 +76,20 @@ fn fmt_value(value: Option<f64>) -> String {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+impl Error {
+    /// The scene-file field the error is about, when it is about one (`obstacles[2].size_m[0]`,
+    /// `obstacles[0].image`, `cspace.resolution_deg`).
+    pub fn field(&self) -> Option<String> {
+        match self {
+            Error::Obstacle { obstacle, field, .. } => Some(format!("obstacles[{}].{field}", obstacle.index)),
+            Error::Image { obstacle, .. } => Some(format!("obstacles[{}].image", obstacle.index)),
+            Error::Param { field, .. } => Some(format!("cspace.{field}")),
+            // a kin error's field is the arm's, not the table's
+            Error::Kin(_) => None,
+        }
+    }
+}
+
 impl ObstacleRef {
     /// An [`Error::Obstacle`] about one number of this obstacle.
     pub(crate) fn bad_value(

@@ -73,8 +73,8 @@ impl Controller {
     /// `model` is added.
     ///
     /// # Errors
-    /// As [`Pid::new`] (fields named `joint<j>.<field>`), or [`crate::Error::NonFinite`] /
-    /// [`crate::Error::OutOfRange`] for a non-finite gain or a torque per command that is not
+    /// As [`Pid::new`] (fields named `joint<j>.<field>`), or [`crate::Error::Param`]
+    /// for a non-finite gain or a torque per command that is not
     /// finite and positive.
     pub fn new(
         joints: [JointControl; 2],

@@ -1,6 +1,8 @@
 //! The errors of `twolink-ctrl`: invalid scene-file values, unusable waypoints or responses, and
 //! samples that break a limit.
 
+use twolink_kin::param::ParamError;
+
 /// The quantity a limit applies to, in [`Error::SampleBeyondLimits`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -29,24 +31,10 @@ impl std::fmt::Display for Quantity {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter is NaN or infinite.
-    #[error("{field} = {value} must be a finite number")]
-    NonFinite {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-    },
-    /// A parameter is outside its allowed range.
-    #[error("{field} = {value} {expected}")]
-    OutOfRange {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-        /// What the value must satisfy, e.g. "must be positive".
-        expected: &'static str,
-    },
+    /// A parameter is NaN, infinite or out of range: kin's [`ParamError`], the one vocabulary of
+    /// bad numbers.
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// A field that the chosen options need is absent, or two options do not go together.
     #[error("{field}: {problem}")]
     Invalid {
@@ -100,12 +88,14 @@ pub enum Error {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl From<twolink_kin::param::ParamError> for Error {
-    fn from(e: twolink_kin::param::ParamError) -> Self {
-        use twolink_kin::param::ParamError as P;
-        match e {
-            P::NonFinite { field, value } => Error::NonFinite { field, value },
-            P::OutOfRange { field, value, expected } => Error::OutOfRange { field, value, expected },
+impl Error {
+    /// The scene-file field the error is about, when it is about one (`control.p[1]`,
+    /// `trajectory.rate_hz`).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Error::Param(p) => Some(p.field()),
+            Error::Invalid { field, .. } => Some(field),
+            _ => None,
         }
     }
 }

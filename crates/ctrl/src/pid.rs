@@ -203,7 +203,7 @@ impl PidParams {
         finite(field("filter_ic"), self.filter_ic)?;
         for (name, v) in [("output_min", self.output_min), ("output_max", self.output_max)] {
             if v.is_nan() {
-                return Err(Error::NonFinite { field: field(name), value: v });
+                return Err(twolink_kin::param::ParamError::NonFinite { field: field(name), value: v }.into());
             }
         }
         if self.output_min >= self.output_max {
@@ -284,7 +284,7 @@ impl Pid {
     /// at their initial conditions.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] / [`Error::OutOfRange`] for a non-finite or negative gain, `N ≤ 0`,
+    /// [`Error::Param`] for a non-finite or negative gain, `N ≤ 0`,
     /// `sample_time_s ≤ 0`, a NaN limit; [`Error::Invalid`] for `output_min ≥ output_max` or an
     /// unstable forward-Euler filter (`D > 0` and `N·Ts ≥ 2`). Fields are named as in
     /// [`PidParams`] (`n`, `output_min`, …).
@@ -399,9 +399,9 @@ mod tests {
     #[test]
     fn bad_params_name_the_field() {
         let e = Pid::new(PidParams { n: 0.0, ..PidParams::default() }, 0.001).unwrap_err();
-        assert_eq!(e.to_string(), "n = 0 must be positive");
+        assert_eq!(e.to_string(), "n = 0 is out of range: must be positive");
         let e = Pid::new(PidParams::sim(0), -1.0).unwrap_err();
-        assert_eq!(e.to_string(), "sample_time_s = -1 must be positive");
+        assert_eq!(e.to_string(), "sample_time_s = -1 is out of range: must be positive");
         let e = Pid::new(PidParams { output_min: 1.0, output_max: 1.0, ..PidParams::default() }, 0.001)
             .unwrap_err();
         assert!(e.to_string().starts_with("output_min: lower output limit 1 must be below"), "{e}");

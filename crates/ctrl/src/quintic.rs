@@ -58,8 +58,8 @@ impl Coefficients {
     /// at `t = duration_s`.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] (field `duration_s`) unless the duration is finite and positive,
-    /// [`Error::NonFinite`] for a non-finite boundary value.
+    /// [`Error::Param`] (field `duration_s`) unless the duration is finite and positive, or
+    /// for a non-finite boundary value.
     ///
     /// # Examples
     /// ```
@@ -200,8 +200,9 @@ mod tests {
     #[test]
     fn solve_rejects_bad_duration() {
         let z = JointState::default();
-        assert!(matches!(Coefficients::solve(0.0, z, z), Err(Error::OutOfRange { .. })));
-        assert!(matches!(Coefficients::solve(f64::NAN, z, z), Err(Error::NonFinite { .. })));
+        use twolink_kin::param::ParamError as P;
+        assert!(matches!(Coefficients::solve(0.0, z, z), Err(Error::Param(P::OutOfRange { .. }))));
+        assert!(matches!(Coefficients::solve(f64::NAN, z, z), Err(Error::Param(P::NonFinite { .. }))));
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The scene-file tables this crate reads: `[trajectory]` ([`TrajectorySpec`], SCENE.md) and
 //! `[control]` ([`ControlSpec`], ours). Unknown fields are rejected; validation errors name the
-//! field with its table (`trajectory.duration_s = -1 must be positive`).
+//! field with its table (`trajectory.duration_s = -1 is out of range: must be positive`).
 //!
 //! ```toml
 //! [trajectory]
@@ -58,7 +58,7 @@ fn default_rate_hz() -> f64 {
 /// let spec: TrajectorySpec = toml::from_str("timing = \"equal\"").unwrap();
 /// assert_eq!((spec.profile, spec.timing, spec.duration_s, spec.rate_hz), (Profile::Quintic, Timing::Equal, 10.0, 1000.0));
 /// let bad: TrajectorySpec = toml::from_str("duration_s = -1.0").unwrap();
-/// assert_eq!(bad.validate().unwrap_err().to_string(), "trajectory.duration_s = -1 must be positive");
+/// assert_eq!(bad.validate().unwrap_err().to_string(), "trajectory.duration_s = -1 is out of range: must be positive");
 /// assert!(toml::from_str::<TrajectorySpec>("durations = 1.0").is_err());
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -109,7 +109,7 @@ impl TrajectorySpec {
     /// `limits` given one of the two limit arrays and the quintic profile.
     ///
     /// # Errors
-    /// [`Error::NonFinite`], [`Error::OutOfRange`] or [`Error::Invalid`] naming the field
+    /// [`Error::Param`] or [`Error::Invalid`] naming the field
     /// (`trajectory.rate_hz`, `trajectory.max_velocity_rad_s[1]`, …).
     pub fn validate(&self) -> Result<()> {
         positive("trajectory.duration_s", self.duration_s)?;
@@ -240,7 +240,7 @@ fn is_false(v: &bool) -> bool {
 /// assert_eq!((j1.p, j1.i, j1.output_max), (39.5, 0.6, twolink_ctrl::LAB_OUTPUT_LIMIT));
 /// assert_eq!((j2.i, j2.anti_windup), (1.8, AntiWindup::BackCalculation));
 /// let bad: ControlSpec = toml::from_str("n = [100.0, -5.0]").unwrap();
-/// assert_eq!(bad.params().unwrap_err().to_string(), "control.n[1] = -5 must be positive");
+/// assert_eq!(bad.params().unwrap_err().to_string(), "control.n[1] = -5 is out of range: must be positive");
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -366,7 +366,7 @@ impl ControlSpec {
     /// N·m per unit of controller output, per joint (validated finite).
     ///
     /// # Errors
-    /// [`Error::NonFinite`] naming `control.output_to_torque_nm[j]`.
+    /// [`Error::Param`] naming `control.output_to_torque_nm[j]`.
     pub fn output_to_torque_nm(&self) -> Result<[f64; 2]> {
         let v = self.output_to_torque_nm.unwrap_or([1.0, 1.0]);
         for (j, x) in v.iter().enumerate() {

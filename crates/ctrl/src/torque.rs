@@ -47,7 +47,7 @@ impl DriveTerms {
     /// Checks that every term is finite and not negative (fields `rotor_inertia_kg_m2[j]`, …).
     ///
     /// # Errors
-    /// [`crate::Error::NonFinite`] or [`crate::Error::OutOfRange`] naming the field.
+    /// [`crate::Error::Param`] naming the field.
     pub fn check(&self) -> crate::Result<()> {
         for j in 0..2 {
             twolink_kin::param::non_negative(

@@ -338,15 +338,15 @@ fn bad_trajectories_are_rejected_with_the_field() {
     let err = |s: TrajectorySpec| Trajectory::new(&path, &s).unwrap_err().to_string();
     assert_eq!(
         err(TrajectorySpec { duration_s: -1.0, ..TrajectorySpec::default() }),
-        "trajectory.duration_s = -1 must be positive"
+        "trajectory.duration_s = -1 is out of range: must be positive"
     );
     assert_eq!(
         err(TrajectorySpec { rate_hz: f64::NAN, ..TrajectorySpec::default() }),
-        "trajectory.rate_hz = NaN must be a finite number"
+        "trajectory.rate_hz must be a finite number, got NaN"
     );
     assert_eq!(
         err(TrajectorySpec { max_acceleration_rad_s2: Some([1.0, 0.0]), ..TrajectorySpec::default() }),
-        "trajectory.max_acceleration_rad_s2[1] = 0 must be positive"
+        "trajectory.max_acceleration_rad_s2[1] = 0 is out of range: must be positive"
     );
     assert!(err(spec(Profile::Quintic, Timing::Limits)).starts_with("trajectory.max_velocity_rad_s: "));
     let linear_limits =
@@ -1181,18 +1181,18 @@ fn control_spec_overrides_and_errors() {
     assert!(toml::from_str::<ControlSpec>("anti_windup = \"clamp\"").is_err());
 
     let err = |text: &str| toml::from_str::<ControlSpec>(text).unwrap().params().unwrap_err().to_string();
-    assert_eq!(err("p = [-1.0, 2.0]"), "control.p[0] = -1 must be zero or positive");
-    assert_eq!(err("sample_time_s = 0.0"), "control.sample_time_s = 0 must be positive");
+    assert_eq!(err("p = [-1.0, 2.0]"), "control.p[0] = -1 is out of range: must be zero or positive");
+    assert_eq!(err("sample_time_s = 0.0"), "control.sample_time_s = 0 is out of range: must be positive");
     assert_eq!(
         err("back_calculation_gain = [1.0, -2.0]"),
-        "control.back_calculation_gain[1] = -2 must be zero or positive"
+        "control.back_calculation_gain[1] = -2 is out of range: must be zero or positive"
     );
     assert!(err("output_limits = [[1.0, -1.0], [-1.0, 1.0]]").starts_with("control.output_limits[0]: "));
     assert!(err("sample_time_s = 0.05").starts_with("control.n[0]: n = 100 with sample_time_s = 0.05"));
     let scale: ControlSpec = toml::from_str("output_to_torque_nm = [1.0, nan]").unwrap();
     assert_eq!(
         scale.build(&Arm::sim()).unwrap_err().to_string(),
-        "control.output_to_torque_nm[1] = NaN must be a finite number"
+        "control.output_to_torque_nm[1] must be a finite number, got NaN"
     );
 }
 
@@ -1246,7 +1246,7 @@ fn a_drive_plant_gets_commands_and_a_free_joint_none() {
         assert_eq!(out.torque_nm, Vector2::new(0.25 * out.command[0], 0.0));
     }
     let e = Controller::new(joints, 0.001, [1.0, 1.0], [0.0, 1.0], false, arm).unwrap_err();
-    assert_eq!(e.to_string(), "torque_per_command_nm[0] = 0 must be positive");
+    assert_eq!(e.to_string(), "torque_per_command_nm[0] = 0 is out of range: must be positive");
 }
 
 /// Closed loop on `twolink-kin`'s forward dynamics (the sim arm, 1 ms semi-implicit Euler) along

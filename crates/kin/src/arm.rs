@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::param::{finite, non_negative, positive};
+use crate::param::{ParamError, finite, non_negative, positive};
 use crate::{Error, JointPos, Result};
 
 /// One link as built: geometry and material. Lengths in metres.
@@ -198,7 +198,7 @@ impl Arm {
     /// Fields in errors carry their scene-file names (`link_lengths_m[0]`, `joint_limits_deg[1]`).
     ///
     /// # Errors
-    /// [`Error::NonFinite`], [`Error::OutOfRange`] or [`Error::LimitsNotOrdered`] naming the field.
+    /// [`Error::Param`] or [`Error::LimitsNotOrdered`] naming the field.
     ///
     /// # Examples
     /// ```
@@ -225,11 +225,12 @@ impl Arm {
             let in_range = |v: f64| v.to_degrees() > -180.0 + 1e-9 && v.to_degrees() <= 180.0 + 1e-9;
             for (side, v) in [(0, lo), (1, hi)] {
                 if !in_range(v) {
-                    return Err(Error::OutOfRange {
+                    return Err(ParamError::OutOfRange {
                         field: field(side),
                         value: v.to_degrees(),
                         expected: "must lie in (-180°, 180°]",
-                    });
+                    }
+                    .into());
                 }
             }
             if lo >= hi {
@@ -319,7 +320,7 @@ impl Arm {
     /// Checks that `q` is finite and inside the joint limits.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] (field `q1`/`q2`) or [`Error::BeyondJointLimits`] for the first joint
+    /// [`Error::Param`] (field `q1`/`q2`) or [`Error::BeyondJointLimits`] for the first joint
     /// that fails.
     pub fn check_limits(&self, q: JointPos) -> Result<()> {
         for joint in 0..2 {

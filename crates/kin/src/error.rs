@@ -1,29 +1,16 @@
 //! The errors of the arm model: invalid parameters and unreachable points.
 
 use crate::JointPos;
+use crate::param::ParamError;
 
 /// Everything that can go wrong in `twolink-kin`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter is NaN or infinite. `field` uses the scene-file name, e.g. `link_lengths_m[0]`.
-    #[error("{field} must be a finite number, got {value}")]
-    NonFinite {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-    },
-    /// A parameter is outside its allowed range.
-    #[error("{field} = {value} is out of range: {expected}")]
-    OutOfRange {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-        /// What the value must satisfy, e.g. "must be positive".
-        expected: &'static str,
-    },
+    /// A parameter is NaN, infinite or out of range (`field` uses the scene-file name, e.g.
+    /// `link_lengths_m[0]`): the one vocabulary of bad numbers, [`ParamError`].
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// A joint's lower limit is not below its upper limit.
     #[error("joint_limits_deg[{joint}]: lower limit {lo_deg}° must be below upper limit {hi_deg}°")]
     LimitsNotOrdered {
@@ -90,12 +77,14 @@ fn fmt_solutions(solutions: &[JointPos]) -> String {
         .join(" and ")
 }
 
-impl From<crate::param::ParamError> for Error {
-    fn from(e: crate::param::ParamError) -> Self {
-        use crate::param::ParamError as P;
-        match e {
-            P::NonFinite { field, value } => Error::NonFinite { field, value },
-            P::OutOfRange { field, value, expected } => Error::OutOfRange { field, value, expected },
+impl Error {
+    /// The scene-file field the error is about, when it is about one (`link_lengths_m[1]`,
+    /// `joint_limits_deg[0]`).
+    pub fn field(&self) -> Option<String> {
+        match self {
+            Error::Param(p) => Some(p.field().to_string()),
+            Error::LimitsNotOrdered { joint, .. } => Some(format!("joint_limits_deg[{joint}]")),
+            _ => None,
         }
     }
 }

@@ -58,7 +58,7 @@ impl Arm {
     /// Points within a relative 1e-12 of a boundary circle are treated as on it (one solution).
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for a NaN/infinite coordinate, [`Error::OutsideWorkspace`] outside the
+    /// [`Error::Param`] for a NaN/infinite coordinate, [`Error::OutsideWorkspace`] outside the
     /// annulus.
     ///
     /// # Examples
@@ -74,9 +74,7 @@ impl Arm {
     /// ```
     pub fn ik(&self, p: Point2) -> Result<IkSolutions> {
         for (field, v) in [("x_m", p.x), ("y_m", p.y)] {
-            if !v.is_finite() {
-                return Err(Error::NonFinite { field: field.to_string(), value: v });
-            }
+            crate::param::finite(field, v)?;
         }
         let (a1, a2) = (self.a1(), self.a2());
         let r2 = p.x * p.x + p.y * p.y;

@@ -1,7 +1,7 @@
 //! Joint-space distance and straight-line interpolation, and the tip path length of a
 //! joint-space segment: the one place every crate gets them from.
 
-use crate::{Arm, Error, JointPos, Result};
+use crate::{Arm, JointPos, Result};
 
 /// A weighted Euclidean joint-space metric: `d(a, b) = sqrt((w1·Δq1)² + (w2·Δq2)²)`, radians when
 /// the weights are 1.
@@ -24,7 +24,7 @@ impl JointMetric {
     /// A metric with the given per-joint weights.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] / [`Error::OutOfRange`] (field `joint_weights[i]`) unless both weights
+    /// [`Error::Param`] (field `joint_weights[i]`) unless both weights
     /// are finite and positive.
     ///
     /// # Examples
@@ -36,13 +36,7 @@ impl JointMetric {
     /// ```
     pub fn new(weights: [f64; 2]) -> Result<Self> {
         for (i, &w) in weights.iter().enumerate() {
-            let field = format!("joint_weights[{i}]");
-            if !w.is_finite() {
-                return Err(Error::NonFinite { field, value: w });
-            }
-            if w <= 0.0 {
-                return Err(Error::OutOfRange { field, value: w, expected: "must be positive" });
-            }
+            crate::param::positive(format!("joint_weights[{i}]"), w)?;
         }
         Ok(Self { weights })
     }

@@ -1,10 +1,11 @@
 //! Validation of scalar parameters: the one set of checks every crate's scene tables use, so a
-//! bad number reads the same everywhere. Each crate turns a [`ParamError`] into its own `Error`
-//! with `From` (the `?` operator does it).
+//! bad number reads the same everywhere. kin, ctrl and sim wrap a [`ParamError`] unchanged in
+//! their `Error::Param` (`#[error(transparent)]`, `From`, so the `?` operator does it), and each
+//! of their errors answers `field()` with the scene-file name it is about.
 
 /// A scalar parameter that failed validation. `field` is the scene-file name of the value, e.g.
 /// `plant.step_s` or `link_lengths_m[0]`.
-/// Exhaustive on purpose: each crate maps both variants onto its own `Error`.
+/// Exhaustive on purpose: the two ways a single number is bad.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// NaN or infinite.
@@ -25,6 +26,19 @@ pub enum ParamError {
         /// What the value must satisfy, e.g. "must be positive".
         expected: &'static str,
     },
+}
+
+impl ParamError {
+    /// The scene-file name of the value.
+    ///
+    /// ```
+    /// assert_eq!(twolink_kin::param::finite("plant.step_s", f64::NAN).unwrap_err().field(), "plant.step_s");
+    /// ```
+    pub fn field(&self) -> &str {
+        match self {
+            ParamError::NonFinite { field, .. } | ParamError::OutOfRange { field, .. } => field,
+        }
+    }
 }
 
 /// `value` if it is finite.

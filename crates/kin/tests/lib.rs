@@ -4,6 +4,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
 
 use proptest::prelude::*;
+use twolink_kin::param::ParamError;
 use twolink_kin::{
     Arm, ArmSpec, Elbow, Error, IkSolutions, JointLimits, JointMetric, JointPos, Point2, Preset, Vector2,
     interpolate,
@@ -265,7 +266,7 @@ fn unreachable_messages_say_why() {
         "point (1.2000, 0.0000) m is outside the reachable annulus: its distance from the base is 1.2000 m, \
          the tip reaches 0.1000..0.9000 m"
     );
-    assert!(matches!(arm.ik(Point2::new(f64::NAN, 0.0)), Err(Error::NonFinite { .. })));
+    assert!(matches!(arm.ik(Point2::new(f64::NAN, 0.0)), Err(Error::Param(ParamError::NonFinite { .. }))));
 }
 
 #[test]
@@ -338,7 +339,7 @@ fn invalid_parameters_name_the_field() {
     let mut p = Preset::Sim.params();
     p.links[1].overhang_m = -0.01;
     assert!(
-        matches!(Arm::new(p), Err(Error::OutOfRange { ref field, .. }) if field == "link_overhangs_m[1]")
+        matches!(Arm::new(p), Err(ref e @ Error::Param(ParamError::OutOfRange { .. })) if e.field().as_deref() == Some("link_overhangs_m[1]"))
     );
 
     let spec: ArmSpec = toml::from_str("joint_limits_deg = [[-180.0, 175.0], [-175.0, 175.0]]").unwrap();

@@ -68,6 +68,14 @@ fn fmt_path(path: &Option<PathBuf>) -> String {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// The scene-file field the error is about, when it is about one (`roadmap.nodes`).
+    pub fn field(&self) -> Option<String> {
+        match self {
+            Error::Param { field, .. } => Some(field.clone()),
+            _ => None,
+        }
+    }
+
     /// An [`Error::Param`] about one number.
     pub(crate) fn param(field: impl Into<String>, value: f64, problem: impl Into<String>) -> Error {
         Error::Param { field: field.into(), value: Some(value), problem: problem.into() }

@@ -96,7 +96,7 @@ def test_bad_trajectories():
         twolink.Trajectory([[0.0, 0.0]])
     with pytest.raises(ValueError, match="waypoints: expected an array of shape \\(n, 2\\)"):
         twolink.Trajectory([0.0, 0.0])
-    with pytest.raises(twolink.ParameterError, match="trajectory.duration_s = -1 must be positive"):
+    with pytest.raises(twolink.ParameterError, match="trajectory.duration_s = -1 is out of range: must be positive"):
         twolink.Trajectory([[0, 0], [1, 1]], duration_s=-1)
     with pytest.raises(twolink.ParameterError, match="required when timing"):
         twolink.Trajectory([[0, 0], [1, 1]], timing="limits")

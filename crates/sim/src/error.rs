@@ -2,29 +2,16 @@
 
 use std::path::PathBuf;
 
+use twolink_kin::param::ParamError;
+
 /// Everything that can go wrong in `twolink-sim`.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter is NaN or infinite. `field` uses the scene-file name, e.g.
-    /// `plant.friction.coulomb_nm[1]`.
-    #[error("{field} must be a finite number, got {value}")]
-    NonFinite {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-    },
-    /// A parameter is outside its allowed range.
-    #[error("{field} = {value} is out of range: {expected}")]
-    OutOfRange {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// The offending value.
-        value: f64,
-        /// What the value must satisfy, e.g. "must be positive".
-        expected: &'static str,
-    },
+    /// A parameter is NaN, infinite or out of range (`field` uses the scene-file name, e.g.
+    /// `plant.friction.coulomb_nm[1]`): kin's [`ParamError`], the one vocabulary of bad numbers.
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// A combination of parameters is invalid.
     #[error("{field}: {problem}")]
     Invalid {
@@ -76,12 +63,14 @@ pub enum Error {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl From<twolink_kin::param::ParamError> for Error {
-    fn from(e: twolink_kin::param::ParamError) -> Self {
-        use twolink_kin::param::ParamError as P;
-        match e {
-            P::NonFinite { field, value } => Error::NonFinite { field, value },
-            P::OutOfRange { field, value, expected } => Error::OutOfRange { field, value, expected },
+impl Error {
+    /// The scene-file field the error is about, when it is about one (`plant.step_s`,
+    /// `plant.friction.breakaway_nm[0]`).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Error::Param(p) => Some(p.field()),
+            Error::Invalid { field, .. } => Some(field),
+            _ => None,
         }
     }
 }

@@ -306,7 +306,7 @@ impl McapLog {
     ///
     /// # Errors
     /// [`Error::Io`] if the partial file cannot be created or written, [`Error::Log`] if the
-    /// SDK's writer fails, [`Error::OutOfRange`] for a zero rate in `opts`, [`Error::Invalid`] for
+    /// SDK's writer fails, [`Error::Param`] for a zero rate in `opts`, [`Error::Invalid`] for
     /// a C-space image whose bytes do not match its shape.
     pub fn create_with_scene(
         path: impl AsRef<Path>,
@@ -320,11 +320,12 @@ impl McapLog {
             ("log.scene_every", opts.scene_every),
         ] {
             if v == 0 {
-                return Err(Error::OutOfRange {
+                return Err(twolink_kin::param::ParamError::OutOfRange {
                     field: field.into(),
                     value: 0.0,
                     expected: "must be at least 1",
-                });
+                }
+                .into());
             }
         }
         if let Some(c) = &scene.cspace

@@ -22,7 +22,7 @@ use twolink_ctrl::LAB_OUTPUT_LIMIT;
 
 use crate::Error;
 use crate::error::Result;
-use twolink_kin::param::{finite, non_negative, positive};
+use twolink_kin::param::{ParamError, finite, non_negative, positive};
 
 /// Viscous and Coulomb friction with stiction, per joint `[joint 1, joint 2]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -186,22 +186,24 @@ impl PlantParams {
     /// (`plant.friction.coulomb_nm[1]`).
     ///
     /// # Errors
-    /// [`Error::NonFinite`], [`Error::OutOfRange`] or [`Error::Invalid`] naming the field.
+    /// [`Error::Param`] or [`Error::Invalid`] naming the field.
     pub fn validate(&self) -> Result<()> {
         positive("plant.step_s", self.step_s)?;
         if self.step_s > 0.1 {
-            return Err(Error::OutOfRange {
+            return Err(ParamError::OutOfRange {
                 field: "plant.step_s".into(),
                 value: self.step_s,
                 expected: "must be at most 0.1 s",
-            });
+            }
+            .into());
         }
         if !(1..=64).contains(&self.substeps) {
-            return Err(Error::OutOfRange {
+            return Err(ParamError::OutOfRange {
                 field: "plant.substeps".into(),
                 value: self.substeps as f64,
                 expected: "must be 1 to 64",
-            });
+            }
+            .into());
         }
         if let Some(f) = &self.friction {
             for j in 0..2 {
@@ -233,11 +235,12 @@ impl PlantParams {
         if let Some(e) = &self.encoder {
             for j in 0..2 {
                 if e.counts_per_rev[j] < 4 {
-                    return Err(Error::OutOfRange {
+                    return Err(ParamError::OutOfRange {
                         field: format!("plant.encoder.counts_per_rev[{j}]"),
                         value: f64::from(e.counts_per_rev[j]),
                         expected: "must be at least 4",
-                    });
+                    }
+                    .into());
                 }
             }
         }

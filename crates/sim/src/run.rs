@@ -94,7 +94,7 @@ impl Default for RunOptions {
 /// ```
 ///
 /// # Errors
-/// [`Error::NonFinite`]/[`Error::OutOfRange`] for a bad duration or output gain,
+/// [`Error::Param`] for a bad duration or output gain,
 /// [`Error::Invalid`] for a run of [`MAX_SAMPLES`] steps or more (10⁷: 2.8 h at 1 kHz), the plant's
 /// errors ([`Plant::new`]), a controller's ([`Error::Control`] with the joint and the field),
 /// [`Error::Diverged`], or the log's.
