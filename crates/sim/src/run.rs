@@ -104,7 +104,24 @@ pub fn run(
     reference: &Reference,
     joints: [JointControl; 2],
     opts: &RunOptions,
+    log: Option<&mut McapLog>,
+) -> Result<Run> {
+    run_while(arm, plant, reference, joints, opts, log, |_| true)
+}
+
+/// [`run`], stopped after the first sample for which `go_on` returns `false` (that sample is the
+/// last of the returned run): the tuner's early exit once a candidate cannot win.
+///
+/// # Errors
+/// As [`run`].
+pub(crate) fn run_while(
+    arm: &Arm,
+    plant: &PlantParams,
+    reference: &Reference,
+    joints: [JointControl; 2],
+    opts: &RunOptions,
     mut log: Option<&mut McapLog>,
+    mut go_on: impl FnMut(&RunSample) -> bool,
 ) -> Result<Run> {
     positive("run.duration_s", opts.duration_s)?;
     for (j, g) in opts.output_gain.iter().enumerate() {
@@ -167,6 +184,9 @@ pub fn run(
             log.write(&sample)?;
         }
         samples.push(sample);
+        if !go_on(&sample) {
+            break;
+        }
     }
     Ok(Run { controlled, samples })
 }

@@ -5,7 +5,8 @@
 use twolink_ctrl::{PidParams, StepMetrics};
 use twolink_kin::{Arm, JointPos};
 
-use crate::{Error, JointControl, PlantParams, Reference, Result, Run, RunOptions, run};
+use crate::run::run_while;
+use crate::{Error, JointControl, PlantParams, Reference, Result, Run, RunOptions, RunSample};
 
 /// What the other joint does during a step test.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -42,6 +43,24 @@ pub fn step_test(
     other: Other,
     duration_s: f64,
 ) -> Result<Run> {
+    step_test_while(arm, plant, joint, target_rad, gains, other, duration_s, |_| true)
+}
+
+/// [`step_test`], stopped early when `go_on` returns `false` ([`crate::run::run_while`]).
+///
+/// # Errors
+/// As [`step_test`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn step_test_while(
+    arm: &Arm,
+    plant: &PlantParams,
+    joint: usize,
+    target_rad: f64,
+    gains: [PidParams; 2],
+    other: Other,
+    duration_s: f64,
+    go_on: impl FnMut(&RunSample) -> bool,
+) -> Result<Run> {
     if joint > 1 {
         return Err(Error::Invalid {
             field: "joint".into(),
@@ -61,7 +80,7 @@ pub fn step_test(
     }
     let reference = Reference::Step { from: JointPos::ZERO, to, at_s: 0.0 };
     let opts = RunOptions { duration_s, ..RunOptions::default() };
-    run(arm, plant, &reference, joints, &opts, None)
+    run_while(arm, plant, &reference, joints, &opts, None, go_on)
 }
 
 /// [`step_test`]'s metrics of the stepping joint (measured angle).

@@ -26,14 +26,15 @@
 //! Joint 2 is tuned first (with joint 1 held by the baseline gains), then joint 1 with joint 2
 //! held by its tuned gains.
 
+use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 use twolink_ctrl::{AntiWindup, PidParams, StepMetrics, Trajectory};
 use twolink_kin::Arm;
 
 use crate::{
-    Drive, Friction, JointControl, Other, PlantModel, PlantParams, Reference, Result, RunOptions,
-    TrackingErrors, run, step_test,
+    Drive, Friction, JointControl, Other, PlantModel, PlantParams, Reference, Result, RunOptions, RunSample,
+    TrackingErrors, run, step::step_test_while, step_test,
 };
 
 /// The specs of [`tune`].
@@ -197,6 +198,64 @@ struct Problem<'a> {
     /// Nominal plant first, then the variants whose overshoot enters the cost.
     plants: Vec<PlantParams>,
     evaluations: usize,
+    /// Costs of the points seen, by the bits of `x` ([`Problem::cost`]).
+    cache: HashMap<[u64; 6], f64>,
+}
+
+/// The nominal plant's part of the cost (module doc).
+fn nominal_cost(spec: &TuneSpec, j: usize, settle_s: f64, overshoot_pct: f64, iae: f64) -> f64 {
+    let t_spec = spec.settling_s[j];
+    let os = (overshoot_pct - 0.6 * spec.overshoot_pct).max(0.0) / spec.overshoot_pct;
+    settle_s / t_spec + 4.0 * os * os + iae / (spec.step_rad[j].abs() * t_spec)
+}
+
+/// A plant variant's part of the cost: its overshoot beyond 80 % of the robust goal.
+fn variant_cost(spec: &TuneSpec, overshoot_pct: f64) -> f64 {
+    let os = (overshoot_pct - 0.8 * spec.robust_overshoot_pct).max(0.0) / spec.robust_overshoot_pct;
+    4.0 * os * os
+}
+
+/// Lower bounds of a step response's metrics (as [`StepMetrics::from_response`] defines them,
+/// step from 0) from the samples so far: each can only grow as the record goes on.
+struct ResponseBound {
+    target: f64,
+    last: Option<(f64, f64)>,
+    z_max: f64,
+    /// The last sample outside the 2 % band: the settling time is at least this.
+    settling_at_least_s: f64,
+    iae: f64,
+}
+
+impl ResponseBound {
+    fn new(target: f64) -> Self {
+        Self { target, last: None, z_max: f64::NEG_INFINITY, settling_at_least_s: 0.0, iae: 0.0 }
+    }
+
+    /// Adds the sample `(t_s, y)`, with the same arithmetic as `StepMetrics::from_response`.
+    fn push(&mut self, t_s: f64, y: f64) {
+        let (initial, target) = (0.0, self.target);
+        let z = (y - initial) / (target - initial);
+        if z > self.z_max {
+            self.z_max = z;
+        }
+        if (z - 1.0).abs() > 0.02 {
+            self.settling_at_least_s = t_s;
+        }
+        if let Some((t0, y0)) = self.last {
+            let (e0, e1) = (target - y0, target - y);
+            let dt = t_s - t0;
+            self.iae += if e0 * e1 >= 0.0 {
+                0.5 * (e0.abs() + e1.abs()) * dt
+            } else {
+                0.5 * (e0 * e0 + e1 * e1) / (e0.abs() + e1.abs()) * dt
+            };
+        }
+        self.last = Some((t_s, y));
+    }
+
+    fn overshoot_pct(&self) -> f64 {
+        100.0 * (self.z_max - 1.0).max(0.0)
+    }
 }
 
 /// Search coordinates → parameters: `[ln P, ln I, ln D, ln N, b, c]`.
@@ -228,22 +287,57 @@ impl Problem<'_> {
         run.step_metrics(j, 0.0, target)
     }
 
-    fn cost(&mut self, x: &[f64; 6]) -> Result<f64> {
+    /// The cost of `x` (module doc), or `f64::INFINITY` once it is sure to be at least `limit`
+    /// (the search only takes a cost below its best: a run stops as soon as the cost's lower
+    /// bound so far reaches it). Costs are remembered per `x` for the current plants: the search
+    /// revisits the point it came from, and its best only falls, so a point rejected once is
+    /// rejected again.
+    fn cost(&mut self, x: &[f64; 6], limit: f64) -> Result<f64> {
+        let key = x.map(f64::to_bits);
+        if let Some(&c) = self.cache.get(&key) {
+            return Ok(c);
+        }
+        let c = self.cost_bounded(x, limit)?;
+        self.cache.insert(key, c);
+        Ok(c)
+    }
+
+    fn cost_bounded(&mut self, x: &[f64; 6], limit: f64) -> Result<f64> {
         let p = params_of(x, self.output_limit);
         let (j, spec) = (self.joint, *self.spec);
-        let t_spec = spec.settling_s[j];
+        let target = spec.step_rad[j];
+        let duration = test_duration_s(&spec, j);
         let plants = self.plants.clone();
         let mut c = 0.0;
         for (k, plant) in plants.iter().enumerate() {
-            let m = self.metrics(plant, p)?;
-            if k == 0 {
-                let settle = m.settling_time_2pct_s.unwrap_or(2.0 * test_duration_s(&spec, j));
-                let os = (m.overshoot_pct - 0.6 * spec.overshoot_pct).max(0.0) / spec.overshoot_pct;
-                c += settle / t_spec + 4.0 * os * os + m.iae / (spec.step_rad[j].abs() * t_spec);
+            let nominal = k == 0;
+            let base = c;
+            let mut bound = ResponseBound::new(target);
+            let mut stopped = false;
+            // every term of the cost only grows with the record: its value on the samples so
+            // far is a lower bound of the final one
+            let go_on = |s: &RunSample| {
+                bound.push(s.t_s, s.measured[j]);
+                let lower = if nominal {
+                    base + nominal_cost(&spec, j, bound.settling_at_least_s, bound.overshoot_pct(), bound.iae)
+                } else {
+                    base + variant_cost(&spec, bound.overshoot_pct())
+                };
+                stopped = lower >= limit;
+                !stopped
+            };
+            self.evaluations += 1;
+            let run =
+                step_test_while(self.arm, plant, j, target, self.gains(p), Other::Held, duration, go_on)?;
+            if stopped {
+                return Ok(f64::INFINITY);
+            }
+            let m = run.step_metrics(j, 0.0, target)?;
+            if nominal {
+                let settle = m.settling_time_2pct_s.unwrap_or(2.0 * duration);
+                c += nominal_cost(&spec, j, settle, m.overshoot_pct, m.iae);
             } else {
-                let os =
-                    (m.overshoot_pct - 0.8 * spec.robust_overshoot_pct).max(0.0) / spec.robust_overshoot_pct;
-                c += 4.0 * os * os;
+                c += variant_cost(&spec, m.overshoot_pct);
             }
         }
         Ok(c)
@@ -251,7 +345,8 @@ impl Problem<'_> {
 
     /// Pattern search from `x` (see the module doc).
     fn search(&mut self, mut x: [f64; 6]) -> Result<[f64; 6]> {
-        let mut best = self.cost(&x)?;
+        self.cache.clear();
+        let mut best = self.cost(&x, f64::INFINITY)?;
         let mut step = std::f64::consts::LN_2;
         while step > 0.04 {
             let mut improved = false;
@@ -269,7 +364,7 @@ impl Problem<'_> {
                     if i == 3 {
                         y[3] = y[3].clamp(10f64.ln(), 1900f64.ln());
                     }
-                    let c = self.cost(&y)?;
+                    let c = self.cost(&y, best)?;
                     if c < best {
                         (best, x, improved) = (c, y, true);
                         break;
@@ -304,6 +399,7 @@ pub fn tune(arm: &Arm, plant: &PlantParams, spec: &TuneSpec, baseline: [PidParam
             output_limit: limit,
             plants: vec![*plant],
             evaluations: 0,
+            cache: HashMap::new(),
         };
         // pole placement on the largest inertia
         let inertia = (0..=32)
