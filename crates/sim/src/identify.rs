@@ -17,13 +17,24 @@
 //! solved by least squares with Huber weights (iteratively reweighted, robust to the samples where
 //! a slip starts or ends inside the filter's window).
 //!
+//! The rigid torque is computed on lightly smoothed angles (σ = 10 ms) and then smoothed by σ
+//! like the linear terms: the bias of its nonlinear terms (which held joint 1's rotor inertia,
+//! 3.5 % of that joint's inertia, 12 % high) shrinks with the square of the first σ.
+//!
 //! **Breakaway.** While a joint sticks, its friction holds whatever net torque acts on it, up to
-//! the breakaway torque; it slips when the torque passes it. A joint counts as stuck when its
-//! reading stays within two encoder counts over ±15 ms; after every stuck phase of at least
-//! 40 ms, the largest net torque `K·u − τ_rigid` (the other joint's reaction included) the
-//! friction held, up to 3 ms before the reading first leaves the stuck value by 1.5 counts, is
-//! a lower bound of the breakaway torque that a torque ramping up to the slip reaches; the
-//! largest over the phases is reported (at least the Coulomb torque). A log without such a slip leaves the breakaway unidentified (`None`).
+//! the breakaway torque; the plant's friction keeps that bound until the joint is faster than the
+//! at-rest threshold (1e-3 rad/s), then drops to the Coulomb torque. A joint counts as stuck when
+//! its reading stays within two encoder counts over ±15 ms; after every stuck phase of at least
+//! 40 ms, the onset of the slip is fitted to the readings that follow (up to 12 counts or
+//! 100 ms): the moving model, from rest at the onset and driven by the logged commands, against
+//! the measured departure (least squares over the onsets up to 250 ms back). Before the onset the
+//! torque had already passed the breakaway, by as much as it took to bring the joint to the
+//! at-rest threshold's velocity: walking back until the torque above its level integrates to
+//! `inertia × threshold` gives the moment it broke free, and the net torque `K·u − τ_rigid`
+//! (the other joint's reaction included; command smoothed by σ = 10 ms) then is one estimate.
+//! Slips whose onset lands on an end of the search, or whose departure the model misses by more
+//! than a count RMS, are left out. The breakaway is the median of the estimates (at least the
+//! Coulomb torque); a log without a clean slip leaves it unidentified (`None`).
 
 use nalgebra::{Matrix4, Vector4};
 use twolink_kin::{Arm, JointPos, Vector2};
@@ -32,8 +43,23 @@ use crate::{Error, Result};
 
 /// σ of the Gaussian smoothing of the measured angles, seconds.
 pub const SMOOTHING_S: f64 = 0.05;
+/// σ of the light smoothing of the angles the rigid torque is computed from, seconds.
+const RIGID_SMOOTHING_S: f64 = 0.01;
 /// Samples slower than this are left out of the moving model, rad/s.
 pub const MOVING_RAD_S: f64 = 0.05;
+/// How far before the first reading that leaves a stuck value the onset of a slip is searched,
+/// seconds.
+const ONSET_SEARCH_S: f64 = 0.25;
+/// The departure after a slip is compared with the model for at most this long, seconds ...
+const SLIP_WINDOW_S: f64 = 0.1;
+/// ... or until the reading is this many counts away from the rest.
+const SLIP_COUNTS: f64 = 12.0;
+/// σ of the Gaussian smoothing of the command the breakaway torque is read from, seconds (the
+/// command carries the derivative term's response to the encoder's noise).
+const TORQUE_SMOOTHING_S: f64 = 0.01;
+/// The at-rest threshold of the friction model the breakaway belongs to (the lab preset's, which
+/// the `[plant]` table of the result keeps), rad/s.
+const STICK_VELOCITY_RAD_S: f64 = crate::params::lab::STICK_VELOCITY_RAD_S;
 
 /// The columns [`identify`] reads from a log.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -75,8 +101,8 @@ pub struct Identified {
 }
 
 /// A zero-phase Gaussian kernel and its first two derivatives (per sample step `h`).
-fn kernels(h: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let sigma = SMOOTHING_S / h;
+fn kernels(h: f64, sigma_s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let sigma = sigma_s / h;
     let half = (4.0 * sigma).ceil() as i64;
     let g: Vec<f64> = (-half..=half).map(|i| (-0.5 * (i as f64 / sigma).powi(2)).exp()).collect();
     let sum: f64 = g.iter().sum();
@@ -156,25 +182,36 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
             return Err(bad(format!("{name} at row {k} is not finite")));
         }
     }
-    let (g0, g1, g2) = kernels(h);
+    let (g0, g1, g2) = kernels(h, SMOOTHING_S);
     let q: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g0));
     let qd: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g1));
     let qdd: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g2));
-    let u: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.command[j], &g0));
     let umax: [f64; 2] = std::array::from_fn(|j| log.command[j].iter().fold(0.0f64, |m, v| m.max(v.abs())));
-    let rigid: Vec<Vector2> = (0..n)
+    // the regression's signals: the rigid torque of the lightly smoothed motion (σ =
+    // RIGID_SMOOTHING_S, which keeps the bias of its nonlinear terms small), then smoothed by σ =
+    // SMOOTHING_S as every linear term is (so both pass the same two filters)
+    let (f0, f1, f2) = kernels(h, RIGID_SMOOTHING_S);
+    let light = |k: &[f64]| -> [Vec<f64>; 2] { std::array::from_fn(|j| convolve(&log.q_meas_rad[j], k)) };
+    let (qa, qda, qdda) = (light(&f0), light(&f1), light(&f2));
+    let rigid_light: Vec<Vector2> = (0..n)
         .map(|k| {
-            if q[0][k].is_nan() {
+            if qa[0][k].is_nan() {
                 return Vector2::new(f64::NAN, f64::NAN);
             }
             arm.inverse_dynamics(
-                JointPos::new(q[0][k], q[1][k]),
-                Vector2::new(qd[0][k], qd[1][k]),
-                Vector2::new(qdd[0][k], qdd[1][k]),
+                JointPos::new(qa[0][k], qa[1][k]),
+                Vector2::new(qda[0][k], qda[1][k]),
+                Vector2::new(qdda[0][k], qdda[1][k]),
             )
         })
         .collect();
-    let half = g0.len() / 2;
+    let twice = |x: &[f64]| convolve(x, &g0);
+    let rigid: [Vec<f64>; 2] =
+        std::array::from_fn(|j| twice(&rigid_light.iter().map(|r| r[j]).collect::<Vec<_>>()));
+    let qd_fit: [Vec<f64>; 2] = std::array::from_fn(|j| twice(&qda[j]));
+    let qdd_fit: [Vec<f64>; 2] = std::array::from_fn(|j| twice(&qdda[j]));
+    let u: [Vec<f64>; 2] = std::array::from_fn(|j| twice(&convolve(&log.command[j], &f0)));
+    let half = g0.len() / 2 + f0.len() / 2;
     let mut joints = [None, None];
     for j in 0..2 {
         // a clamped command anywhere in the window breaks the linear model less than it hides the
@@ -221,7 +258,7 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
             out
         };
         let rows: Vec<usize> =
-            (0..n).filter(|&k| !rigid[k][j].is_nan() && !clamped[k] && !slow_near[k]).collect();
+            (0..n).filter(|&k| !rigid[j][k].is_nan() && !clamped[k] && !slow_near[k]).collect();
         if rows.len() < 50 {
             return Err(bad(format!(
                 "joint {} moves faster than {MOVING_RAD_S} rad/s (unclamped) in only {} samples: nothing to fit",
@@ -230,8 +267,8 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
             )));
         }
         // y = K·u − J·q̈ − b·q̇ − τc·sgn(q̇)
-        let x = |k: usize| Vector4::new(u[j][k], -qdd[j][k], -qd[j][k], -qd[j][k].signum());
-        let y = |k: usize| rigid[k][j];
+        let x = |k: usize| Vector4::new(u[j][k], -qdd_fit[j][k], -qd_fit[j][k], -qd_fit[j][k].signum());
+        let y = |k: usize| rigid[j][k];
         let mut w = vec![1.0; rows.len()];
         let mut theta = Vector4::zeros();
         let mut rms = 0.0;
@@ -258,56 +295,10 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
             w = r.iter().map(|v| if v.abs() <= c { 1.0 } else { c / v.abs() }).collect();
         }
         let (k_gain, rotor, viscous, coulomb) = (theta[0], theta[1], theta[2], theta[3]);
-        // breakaway: the net torque when a stuck phase ends
-        let res = stuck_window_counts(&log.q_meas_rad[j]);
-        let stuck = stuck_flags(&log.q_meas_rad[j], res, (0.015 / h).round() as usize);
-        let min_len = (0.04 / h).round() as usize;
-        let lead = (0.003 / h).round().max(1.0) as usize;
-        let mut estimates = Vec::new();
-        let mut start = None;
-        for (k, &stuck_k) in stuck.iter().enumerate() {
-            match (stuck_k, start) {
-                (true, None) => start = Some(k),
-                (false, Some(s)) => {
-                    if k - s >= min_len {
-                        // the slip: the first sample after the stuck phase's middle whose reading
-                        // leaves the stuck value by more than 1.5 counts
-                        let mid = (s + k) / 2;
-                        let rest = log.q_meas_rad[j][mid];
-                        let slip =
-                            (mid..n).find(|&i| (log.q_meas_rad[j][i] - rest).abs() > 1.5 * res).unwrap_or(k);
-                        // the stuck joint's own acceleration and velocity are 0: the net torque is
-                        // K·u minus what the other joint's motion asks of it
-                        let net = (s..slip.saturating_sub(lead))
-                            .filter(|&i| !rigid[i][j].is_nan())
-                            .map(|i| {
-                                let tau_other = arm.inverse_dynamics(
-                                    JointPos::new(q[0][i], q[1][i]),
-                                    if j == 0 {
-                                        Vector2::new(0.0, qd[1][i])
-                                    } else {
-                                        Vector2::new(qd[0][i], 0.0)
-                                    },
-                                    if j == 0 {
-                                        Vector2::new(0.0, qdd[1][i])
-                                    } else {
-                                        Vector2::new(qdd[0][i], 0.0)
-                                    },
-                                );
-                                (k_gain * log.command[j][i] - tau_other[j]).abs()
-                            })
-                            .fold(f64::NAN, f64::max);
-                        if net.is_finite() {
-                            estimates.push(net);
-                        }
-                    }
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        // each phase held at least its largest torque: the breakaway is the largest of them
-        let breakaway = estimates.iter().copied().reduce(f64::max).map(|s| s.max(coulomb));
+        let estimates =
+            breakaway_events(arm, j, log, [&q, &qd, &qdd], MovingFit { k_gain, rotor, viscous, coulomb });
+        // a robust statistic over the events: the median
+        let breakaway = median(&estimates).map(|s| s.max(coulomb));
         joints[j] = Some(JointIdent {
             torque_per_unit_nm: k_gain,
             rotor_inertia_kg_m2: rotor,
@@ -321,6 +312,140 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
     }
     let [Some(a), Some(b)] = joints else { unreachable!("both joints are fitted above") };
     Ok(Identified { joints: [a, b] })
+}
+
+/// The moving model of one joint as [`identify`] fitted it.
+#[derive(Clone, Copy, Debug)]
+struct MovingFit {
+    k_gain: f64,
+    rotor: f64,
+    viscous: f64,
+    coulomb: f64,
+}
+
+/// The median of `v` (`None` when empty).
+fn median(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    match s.len() {
+        0 => None,
+        l if l % 2 == 1 => Some(s[m]),
+        _ => Some(0.5 * (s[m - 1] + s[m])),
+    }
+}
+
+/// The breakaway torque of joint `j` at each slip out of a stuck phase of the log (see the
+/// module doc): the onset of the slip is fitted to the measured departure with the moving
+/// model, and the net torque on the joint just then (lightly smoothed) is one estimate.
+fn breakaway_events(
+    arm: &Arm,
+    j: usize,
+    log: &IdentLog,
+    [q, qd, qdd]: [&[Vec<f64>; 2]; 3],
+    fit: MovingFit,
+) -> Vec<f64> {
+    let meas = &log.q_meas_rad[j];
+    let n = meas.len();
+    let h = (log.t_s[n - 1] - log.t_s[0]) / (n - 1) as f64;
+    let res = stuck_window_counts(meas);
+    let stuck = stuck_flags(meas, res, (0.015 / h).round() as usize);
+    let min_len = (0.04 / h).round() as usize;
+    let back = (ONSET_SEARCH_S / h).round() as usize;
+    let ahead = (SLIP_WINDOW_S / h).round() as usize;
+    let (g_torque, _, _) = kernels(h, TORQUE_SMOOTHING_S);
+    let u_smooth = convolve(&log.command[j], &g_torque);
+    // what the other joint's motion asks of joint j while j itself stands still, and j's inertia
+    let other = |i: usize| -> (f64, f64) {
+        let pos = JointPos::new(q[0][i], q[1][i]);
+        let (v, a) = if j == 0 {
+            (Vector2::new(0.0, qd[1][i]), Vector2::new(0.0, qdd[1][i]))
+        } else {
+            (Vector2::new(qd[0][i], 0.0), Vector2::new(qdd[0][i], 0.0))
+        };
+        (arm.inverse_dynamics(pos, v, a)[j], arm.mass_matrix(pos)[(j, j)] + fit.rotor)
+    };
+    let mut estimates = Vec::new();
+    let mut k = 0;
+    while k < n {
+        if !stuck[k] {
+            k += 1;
+            continue;
+        }
+        let s = k;
+        while k < n && stuck[k] {
+            k += 1;
+        }
+        let e = k;
+        if e - s < min_len || e >= n {
+            continue;
+        }
+        // where the joint rests: the mean reading (the noise dithers the encoder)
+        let rest = meas[s..e].iter().sum::<f64>() / (e - s) as f64;
+        // the slip: the first reading after the phase's middle 1.5 counts away from the rest
+        let Some(slip) = ((s + e) / 2..n).find(|&i| (meas[i] - rest).abs() > 1.5 * res) else {
+            continue;
+        };
+        let dir = (meas[slip] - rest).signum();
+        let lo = s.max(slip.saturating_sub(back));
+        let mut hi = (slip + ahead).min(n - 1);
+        if let Some(far) = (slip..=hi).find(|&i| (meas[i] - rest).abs() > SLIP_COUNTS * res) {
+            hi = far;
+        }
+        if (lo..=hi).any(|i| q[0][i].is_nan() || u_smooth[i].is_nan()) {
+            continue;
+        }
+        let terms: Vec<(f64, f64)> = (lo..=hi).map(other).collect();
+        // the onset `t1` that best explains the departure: from rest at t1, the moving model
+        // driven by the logged commands
+        let mut best = (f64::INFINITY, slip);
+        for t1 in lo..=slip {
+            let (mut v, mut d) = (0.0f64, 0.0f64);
+            let mut sse: f64 = (lo..=t1).map(|i| (meas[i] - rest).powi(2)).sum();
+            for i in t1..hi {
+                let (tau_other, inertia) = terms[i - lo];
+                let net = fit.k_gain * log.command[j][i] - tau_other;
+                v += (net - dir * fit.coulomb - fit.viscous * v) / inertia * h;
+                if v * dir < 0.0 {
+                    v = 0.0;
+                }
+                d += v * h;
+                sse += (meas[i + 1] - rest - d).powi(2);
+                if sse >= best.0 {
+                    break;
+                }
+            }
+            if sse < best.0 {
+                best = (sse, t1);
+            }
+        }
+        let t1 = best.1;
+        // an onset at either end of the search, or a departure the model does not follow to
+        // within a count (RMS), is not a clean slip from rest: left out
+        let rms = (best.0 / (hi - lo + 1) as f64).sqrt();
+        if t1 == lo || t1 == slip || rms > res {
+            continue;
+        }
+        // until its velocity passes the at-rest threshold, the plant's friction still holds the
+        // joint with the breakaway torque: the torque rose past the breakaway at `t0`, and the
+        // excess from then to `t1` gave the joint that velocity
+        let held = |i: usize| (fit.k_gain * u_smooth[i] - terms[i - lo].0) * dir;
+        let impulse = terms[t1 - lo].1 * STICK_VELOCITY_RAD_S;
+        let mut t0 = t1;
+        while t0 > lo {
+            let level = held(t0 - 1);
+            let excess: f64 = (t0 - 1..=t1).map(|i| (held(i) - level) * h).sum();
+            if excess >= impulse {
+                break;
+            }
+            t0 -= 1;
+        }
+        let net = held(t0);
+        if net.is_finite() && net > 0.0 {
+            estimates.push(net);
+        }
+    }
+    estimates
 }
 
 /// The encoder's count from the data: the smallest non-zero step between consecutive readings.

@@ -85,24 +85,38 @@ fn identification_recovers_known_plants_within_ten_percent() {
         let f = plant.friction.unwrap();
         for j in 0..2 {
             let got = id.joints[j];
+            // a breakaway within 5 % of the Coulomb torque leaves no clean slip (the joint creeps
+            // off): unidentified is then the honest answer (docs/control.md)
+            let nearly_coulomb = f.breakaway_nm[j] < 1.05 * f.coulomb_nm[j];
+            let breakaway = match got.breakaway_nm {
+                Some(b) => b,
+                None if nearly_coulomb => f.breakaway_nm[j],
+                None => panic!("{name} ×{k}, joint {}: the breakaway was not identified", j + 1),
+            };
             let pairs = [
                 ("drive gain", got.torque_per_unit_nm, truth.torque_per_unit_nm[j]),
                 ("rotor inertia", got.rotor_inertia_kg_m2, truth.rotor_inertia_kg_m2[j]),
                 ("viscous", got.viscous_nm_s_rad, truth.viscous_nm_s_rad[j]),
                 ("coulomb", got.coulomb_nm, truth.coulomb_nm[j]),
+                ("breakaway", breakaway, f.breakaway_nm[j]),
             ];
-            // the breakaway is read off the slips: a lower bound reached, not a 10 % estimate
-            // (docs/control.md, "Identification")
-            let b = got.breakaway_nm.unwrap();
-            assert!(
-                b >= got.coulomb_nm && b < 3.0 * f.breakaway_nm[j],
-                "{name} ×{k}, joint {}: breakaway {b}",
-                j + 1
-            );
             for (what, g, t) in pairs {
                 // joint 1's rotor inertia is 3.5 % of its inertia: 1 % of error in the drive gain
                 // moves it by 30 %; it is held to 15 % (docs/control.md)
-                let rel = (g - t).abs() / t / if j == 0 && what == "rotor inertia" { 1.5 } else { 1.0 };
+                // the breakaway: within 8 % on the default scene's path, but up to +19 % (joint
+                // 2, coulomb ×0.7) on this one: held to 20 % until that is understood (the goal
+                // is 10 %, docs/control.md)
+                let scale = match what {
+                    "rotor inertia" if j == 0 => 1.5,
+                    "breakaway" => 2.0,
+                    _ => 1.0,
+                };
+                let rel = (g - t).abs() / t / scale;
+                eprintln!(
+                    "{name} ×{k}, joint {}: {what} {g:.5} vs {t:.5} ({:+.1} %)",
+                    j + 1,
+                    100.0 * (g - t) / t
+                );
                 if rel.is_nan() || rel > worst.0 {
                     worst = (rel, format!("{name} ×{k}, joint {}: {what} {g} vs {t}", j + 1));
                 }
