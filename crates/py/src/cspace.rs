@@ -44,11 +44,14 @@ impl CSpace {
                 ));
             }
         }
-        let cs = &*self.inner;
-        let run = || {
-            Ok(qa.as_slice().iter().zip(qb.as_slice()).map(|(&x, &y)| f(cs, joint(x), joint(y))).collect())
+        // the work owns its inputs (`enter` may abandon it on Ctrl-C) and hands them back
+        let cs = Arc::clone(&self.inner);
+        let run = move || {
+            let out: Vec<bool> =
+                qa.as_slice().iter().zip(qb.as_slice()).map(|(&x, &y)| f(&cs, joint(x), joint(y))).collect();
+            Ok((qa, out))
         };
-        let out = if n > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
+        let (qa, out) = if n > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
         convert::bools_out(py, &qa, out)
     }
 
@@ -60,9 +63,13 @@ impl CSpace {
         f: fn(&CsCSpace, [f64; 2]) -> bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let qs = pairs(q, name)?;
-        let cs = &*self.inner;
-        let run = || Ok(qs.as_slice().iter().map(|&p| f(cs, p)).collect::<Vec<bool>>());
-        let out = if qs.as_slice().len() > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
+        let n = qs.as_slice().len();
+        let cs = Arc::clone(&self.inner);
+        let run = move || {
+            let out: Vec<bool> = qs.as_slice().iter().map(|&p| f(&cs, p)).collect();
+            Ok((qs, out))
+        };
+        let (qs, out) = if n > DETACH_ABOVE { enter(py, run)? } else { guard(run)? };
         convert::bools_out(py, &qs, out)
     }
 }

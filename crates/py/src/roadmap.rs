@@ -213,9 +213,9 @@ impl Roadmap {
         let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
         let params = search_params(method, cost, shortcut, fallback, walks, walk_steps, walk_edges)?;
         let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(self.seed);
-        let (rm, cs) = (&*self.inner, &*self.cspace.get().inner);
+        let (rm, cs) = (Arc::clone(&self.inner), Arc::clone(&self.cspace.get().inner));
         enter(py, move || {
-            let p = rm.query(cs, start, goal, &params, &mut query_rng(seed))?;
+            let p = rm.query(&cs, start, goal, &params, &mut query_rng(seed))?;
             Ok(Path { inner: p })
         })
     }
@@ -315,8 +315,8 @@ pub fn plan_grid(
     let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
     let params = SearchParams { cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
     let metric = metric(joint_weights)?;
-    let cs = &*cs.inner;
-    enter(py, move || Ok(Path { inner: prm_plan_grid(cs, &metric, start, goal, &params)? }))
+    let cs = Arc::clone(&cs.inner);
+    enter(py, move || Ok(Path { inner: prm_plan_grid(&cs, &metric, start, goal, &params)? }))
 }
 
 /// Checks a path given by hand (`(m, 2)` radians, start first, goal last) as a planned one is
@@ -325,8 +325,8 @@ pub fn plan_grid(
 #[pyfunction]
 pub fn check_path(py: Python<'_>, cs: PyRef<'_, CSpace>, waypoints: &Bound<'_, PyAny>) -> PyResult<Path> {
     let w: Vec<JointPos> = pair_list(waypoints, "waypoints")?.into_iter().map(joint).collect();
-    let cs = &*cs.inner;
-    enter(py, move || Ok(Path { inner: PathPlan::check(cs, w)? }))
+    let cs = Arc::clone(&cs.inner);
+    enter(py, move || Ok(Path { inner: PathPlan::check(&cs, w)? }))
 }
 
 /// One query without a roadmap. `method="direct"` (default): the cold single-query planner,

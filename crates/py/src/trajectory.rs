@@ -94,7 +94,7 @@ impl Trajectory {
     /// arrays named as the columns of `trajectory_<k>.csv` (`t_s`, `q1_rad`, `qd1_rad_s`,
     /// `qdd1_rad_s2`, `q2_rad`, `qd2_rad_s`, `qdd2_rad_s2`).
     fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let traj = &self.inner;
+        let traj = self.inner.clone();
         let rows = enter(py, move || Ok(table_rows(&traj.table())))?;
         columns_dict(py, COLUMNS, &rows)
     }
@@ -114,7 +114,7 @@ impl Trajectory {
             ));
         }
         let times = convert::vector(t_s, "t_s")?;
-        let traj = &self.inner;
+        let traj = self.inner.clone();
         let samples = enter(py, move || Ok(times.iter().map(|&t| traj.sample(t)).collect::<Vec<_>>()))?;
         let q: Vec<JointPos> = samples.iter().map(|s| s.q).collect();
         let pairs = |f: fn(&Sample) -> [f64; 2]| samples.iter().map(f).collect::<Vec<_>>();
@@ -128,7 +128,7 @@ impl Trajectory {
 
     /// The inverse-dynamics torques of `arm` along the table: a dict `t_s`, `tau1_nm`, `tau2_nm`.
     fn torque<'py>(&self, py: Python<'py>, arm: PyRef<'_, Arm>) -> PyResult<Bound<'py, PyDict>> {
-        let (traj, arm) = (&self.inner, arm.inner);
+        let (traj, arm) = (self.inner.clone(), arm.inner);
         let rows = enter(py, move || {
             let t = TorqueProfile::from_table(&arm, &traj.table());
             Ok(t.t_s.iter().zip(&t.torque_nm).map(|(t, tau)| [*t, tau.x, tau.y]).collect::<Vec<_>>())
