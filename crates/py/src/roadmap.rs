@@ -13,8 +13,8 @@ use rand_chacha::rand_core::SeedableRng;
 use twolink_cspace::{CSpace as CsCSpace, ExactSpace};
 use twolink_kin::{JointMetric, JointPos};
 use twolink_prm::{
-    DirectParams, Method, PathPlan, Roadmap as PrmRoadmap, RoadmapParams, SearchParams, plan_direct,
-    plan_grid as prm_plan_grid,
+    DirectParams, Method, PathPlan, Roadmap as PrmRoadmap, RoadmapParams, RoadmapSpec, SearchParams,
+    plan_direct, plan_grid as prm_plan_grid,
 };
 
 use crate::convert::{self, array_joints, joint, pair, pair_list, positive_count};
@@ -39,6 +39,12 @@ pub struct Roadmap {
 #[derive(Clone, Debug)]
 pub struct Path {
     inner: PathPlan,
+}
+
+/// The seed when none is given: a scene's `[roadmap] seed` default (prm's `RoadmapSpec`), for a
+/// build, the queries of a loaded roadmap and `plan_query`.
+fn default_seed() -> u64 {
+    RoadmapSpec::default().seed
 }
 
 /// The generator of a query: `seed` on stream 1, as the `plan` pipeline draws its queries (the
@@ -120,7 +126,7 @@ impl Roadmap {
                 .map(|o| convert::count(o, "max_draws"))
                 .transpose()?,
         };
-        let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(1);
+        let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or_else(default_seed);
         let cspace: Py<CSpace> = cs.into();
         let cs = Arc::clone(&cspace.get().inner);
         let rm =
@@ -129,7 +135,10 @@ impl Roadmap {
     }
 
     /// Reads a roadmap saved by `save` for use on `cs` (refused when it was built on another
-    /// scene). A missing file raises `FileNotFoundError`.
+    /// scene). A missing file raises `FileNotFoundError`. The file does not record the seed the
+    /// roadmap was built from: its queries draw from the default seed (a scene's
+    /// `[roadmap] seed` default, 1; `stats["seed"]` says it) unless `query(seed=...)` is given,
+    /// as `plan --roadmap` draws a loaded roadmap's queries from the scene's seed.
     #[staticmethod]
     fn load(py: Python<'_>, path: &Bound<'_, PyAny>, cs: PyRef<'_, CSpace>) -> PyResult<Roadmap> {
         let path = convert::path(path, "path")?;
@@ -141,7 +150,7 @@ impl Roadmap {
             }
             Ok(PrmRoadmap::load(&path, &cs)?)
         })?;
-        Ok(Roadmap { inner: Arc::new(rm), cspace, seed: 1 })
+        Ok(Roadmap { inner: Arc::new(rm), cspace, seed: default_seed() })
     }
 
     /// The C-space the roadmap was built on (or loaded for): the one its queries run on.
@@ -363,7 +372,11 @@ pub fn plan_query(
     let params =
         SearchParams { method, cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
     let metric = metric(joint_weights)?;
-    let seed = seed.filter(|s| !s.is_none()).map(|s| convert::count(s, "seed")).transpose()?.unwrap_or(1);
+    let seed = seed
+        .filter(|s| !s.is_none())
+        .map(|s| convert::count(s, "seed"))
+        .transpose()?
+        .unwrap_or_else(default_seed);
     let dp = DirectParams { seed, cost: params.cost, shortcut, metric, ..DirectParams::default() };
     if let Ok(cs) = scene_or_cspace.cast::<CSpace>() {
         let cs = Arc::clone(&cs.get().inner);

@@ -177,6 +177,28 @@ def test_save_and_load(tmp_path, clutter, clutter_cs, clutter_rm, default_cs):
     np.testing.assert_array_equal(a.waypoints, b.waypoints)
 
 
+def test_seed_defaults_to_the_scene_default(tmp_path, clutter, clutter_cs):
+    # one default for every seed not given: a scene's [roadmap] seed default (prm's RoadmapSpec)
+    default = twolink.Scene.from_str("").to_dict()["roadmap"]["seed"]
+    assert twolink.Roadmap.build(clutter_cs, nodes=50).stats["seed"] == default
+    # a roadmap file does not record the seed it was built from: a loaded roadmap's queries draw
+    # from the default, as plan --roadmap's draw from the scene's seed, whatever the build's was
+    built = twolink.Roadmap.build(clutter_cs, nodes=1000, seed=7)
+    f = tmp_path / "roadmap.json"
+    built.save(f)
+    back = twolink.Roadmap.load(f, clutter_cs)
+    assert (built.stats["seed"], back.stats["seed"]) == (7, default)
+    q = clutter.queries[0]
+    walk = dict(method="random-walk", shortcut=False, fallback="none")
+    loaded = back.query(q["start_rad"], q["goal_rad"], **walk)
+    assert loaded.source == "random-walk"
+    same = built.query(q["start_rad"], q["goal_rad"], seed=default, **walk)
+    np.testing.assert_array_equal(loaded.waypoints, same.waypoints)
+    # (the build's own seed draws another walk: the default is what decided the one above)
+    own = built.query(q["start_rad"], q["goal_rad"], **walk)
+    assert own.waypoints.shape != loaded.waypoints.shape or not np.array_equal(own.waypoints, loaded.waypoints)
+
+
 def test_build_parameters(clutter_cs):
     star = twolink.Roadmap.build(clutter_cs, nodes=300, connection="prm-star", joint_weights=[1.0, 0.5])
     assert star.stats["connection"] == "prm-star" and star.stats["nodes"] == 300
