@@ -99,7 +99,9 @@ def test_ctrl_c_interrupts_a_long_call(name: str) -> None:
     )
     try:
         line, _ = read_line(proc, 120.0)
-        assert line == "calling", f"the child did not start the call: {line!r}, {proc.stderr.read() if proc.poll() is not None and proc.stderr else ''}"
+        if line != "calling":
+            err = proc.stderr.read() if proc.poll() is not None and proc.stderr else ""
+            pytest.fail(f"the child did not start the call: {line!r} {err}")
         time.sleep(DELAY_S)
         assert proc.poll() is None, "the long call ended before the signal: make it longer"
         sent = time.monotonic()
