@@ -85,8 +85,17 @@ pub fn plant_toml(id: &Identified) -> String {
     let breakaway: [f64; 2] =
         std::array::from_fn(|k| j[k].breakaway_nm.unwrap_or(lab.breakaway_nm[k]).max(coulomb[k]));
     let f = |v: [f64; 2]| format!("[{:.6}, {:.6}]", v[0], v[1]);
+    // say which breakaway is the preset's rather than identified
+    let unidentified: String = (0..2)
+        .filter(|&k| j[k].breakaway_nm.is_none())
+        .map(|k| {
+            format!(
+                "# breakaway_nm[{k}]: not identified (no clean slip out of a stuck phase in the log); the lab preset's, at least the Coulomb torque\n"
+            )
+        })
+        .collect();
     format!(
-        "# identified by `plan identify` (torque per unit of command: {:.4} / {:.4} N·m)\n\
+        "# identified by `plan identify` (torque per unit of command: {:.4} / {:.4} N·m)\n{unidentified}\
          [plant]\npreset = \"lab\"\n\n[plant.friction]\nviscous_nm_s_rad = {}\ncoulomb_nm = {}\nbreakaway_nm = {}\n\n\
          [plant.drive]\ntorque_per_amp_nm = {}\nrotor_inertia_kg_m2 = {}\n",
         j[0].torque_per_unit_nm,
@@ -439,4 +448,33 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     tmp.write_all(text.as_bytes()).map_err(fail)?;
     tmp.persist(path).map_err(|e| fail(e.error))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use twolink_sim::{Friction, Identified, JointIdent};
+
+    use super::plant_toml;
+
+    #[test]
+    fn plant_toml_says_which_breakaway_is_the_presets() {
+        let joint = |breakaway_nm| JointIdent {
+            torque_per_unit_nm: 2.0,
+            rotor_inertia_kg_m2: 0.02,
+            viscous_nm_s_rad: 0.37,
+            coulomb_nm: 0.45,
+            breakaway_nm,
+            samples: 1000,
+            slips: 3,
+            rms_residual_nm: 0.01,
+        };
+        let text = plant_toml(&Identified { joints: [joint(Some(0.6)), joint(None)] });
+        assert!(text.contains("# breakaway_nm[1]: not identified") && !text.contains("breakaway_nm[0]:"));
+        let table: toml::Table = toml::from_str(&text).unwrap();
+        let got = table["plant"]["friction"]["breakaway_nm"].as_array().unwrap();
+        let got: Vec<f64> = got.iter().map(|v| v.as_float().unwrap()).collect();
+        // joint 1 as identified; joint 2 the lab preset's, raised to the Coulomb torque
+        let preset = Friction::lab().breakaway_nm[1].max(0.45);
+        assert!((got[0] - 0.6).abs() < 1e-6 && (got[1] - preset).abs() < 1e-6, "{got:?}");
+    }
 }
