@@ -362,7 +362,8 @@ def machine(results) -> dict:
         "nproc": os.cpu_count(),
         "platform": platform.platform(),
         "python": platform.python_version(),
-        "ompl": results[0].get("ompl_version") if results else None,
+        # the first scene whose OMPL runs reported the version (a scene may report none)
+        "ompl": next((r["ompl_version"] for r in results if r.get("ompl_version")), None),
         "gxx": (sh(["g++", "--version"]) or "").splitlines()[0] if sh(["g++", "--version"]) else None,
         "twolink": getattr(twolink, "__version__", None),
         "commit": sh(["git", "rev-parse", "--short", "HEAD"]),
