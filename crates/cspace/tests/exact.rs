@@ -1,13 +1,11 @@
 //! The exact continuous segment check.
 
 use crate::common::*;
-use crate::reference::random_arm;
 use crate::reference::random_scene;
+use crate::reference::{random_arm, varied_scene};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use twolink_cspace::{
-    BodyShape, CSpace, CSpaceParams, Checker, CollisionMode, ObstacleSpec, Obstacles, Part,
-};
+use twolink_cspace::{CSpace, CSpaceParams, Checker, CollisionMode, ObstacleSpec, Obstacles, Part};
 use twolink_kin::{Arm, JointPos, interpolate};
 
 /// The exact distance of the collision bodies of `mode` at `q` (parry, the point checker).
@@ -33,22 +31,8 @@ fn exact_segments_are_never_free_where_dense_sampling_finds_contact() {
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let (mut free, mut blocked, mut near) = (0usize, 0usize, 0usize);
     for scene in 0..6 {
-        let arm = match scene {
-            0 => Arm::sim(),
-            1 => Arm::lab(),
-            _ => random_arm(&mut rng),
-        };
-        let (specs, _) = random_scene(&mut rng, &arm);
-        let obstacles = Obstacles::from_specs(&arm, &specs, here()).unwrap();
-        let margin = if scene == 3 { 0.01 } else { 0.0 };
-        let mode = if scene == 2 { CollisionMode::Tip } else { CollisionMode::FullLink };
-        let link_body = if scene == 1 { BodyShape::Capsule } else { BodyShape::Brick };
-        let cs = CSpace::build(
-            &arm,
-            &obstacles,
-            &CSpaceParams { link_body, ..params(mode, scene != 4, 2.0, margin) },
-        )
-        .unwrap();
+        let (arm, cs, mode) = varied_scene(scene, &mut rng, 0.01);
+        let margin = cs.params().margin_m;
         let checker = cs.checker();
         let lim = *arm.limits();
         for _ in 0..40 {

@@ -198,6 +198,31 @@ pub(crate) fn random_scene(rng: &mut ChaCha8Rng, arm: &Arm) -> (Vec<ObstacleSpec
     (specs, shapes)
 }
 
+/// Scene `scene` of the dense-sampling tests, on a 2° grid: the sim arm, the lab arm with capsule
+/// links, then random arms, each in a random scene (arm drawn first); the tip mode on scene 2,
+/// `margin_m` on scene 3 (0 elsewhere), certified cells except on scene 4.
+pub(crate) fn varied_scene(
+    scene: usize,
+    rng: &mut ChaCha8Rng,
+    margin_m: f64,
+) -> (Arm, CSpace, CollisionMode) {
+    let arm = match scene {
+        0 => Arm::sim(),
+        1 => Arm::lab(),
+        _ => random_arm(rng),
+    };
+    let (specs, _) = random_scene(rng, &arm);
+    let obstacles = Obstacles::from_specs(&arm, &specs, here()).expect("a random scene validates");
+    let margin = if scene == 3 { margin_m } else { 0.0 };
+    let mode = if scene == 2 { CollisionMode::Tip } else { CollisionMode::FullLink };
+    let link_body = if scene == 1 { BodyShape::Capsule } else { BodyShape::Brick };
+    let certified = scene != 4;
+    let cs =
+        CSpace::build(&arm, &obstacles, &CSpaceParams { link_body, ..params(mode, certified, 2.0, margin) })
+            .expect("the C-space builds");
+    (arm, cs, mode)
+}
+
 pub(crate) fn random_arm(rng: &mut ChaCha8Rng) -> Arm {
     let mut p = Preset::Sim.params();
     p.links[0].length_m = rng.random_range(0.3..0.6);
@@ -379,19 +404,8 @@ fn certified_free_segments_are_collision_free_under_dense_sampling() {
     let mut segments = 0;
     let mut samples = 0usize;
     for scene in 0..4 {
-        let arm = match scene {
-            0 => Arm::sim(),
-            1 => Arm::lab(),
-            _ => random_arm(&mut rng),
-        };
-        let (specs, _) = random_scene(&mut rng, &arm);
-        let obstacles = Obstacles::from_specs(&arm, &specs, here()).unwrap();
-        let margin = if scene == 3 { 0.015 } else { 0.0 };
-        let mode = if scene == 2 { CollisionMode::Tip } else { CollisionMode::FullLink };
-        let link_body = if scene == 1 { BodyShape::Capsule } else { BodyShape::Brick };
-        let cs =
-            CSpace::build(&arm, &obstacles, &CSpaceParams { link_body, ..params(mode, true, 2.0, margin) })
-                .unwrap();
+        let (arm, cs, mode) = varied_scene(scene, &mut rng, 0.015);
+        let margin = cs.params().margin_m;
         let checker = cs.checker();
         let lim = *arm.limits();
         let mut found = 0;
