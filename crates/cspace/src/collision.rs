@@ -255,6 +255,21 @@ impl Checker {
         brick: &mut Option<([Point2; 4], [Vector2; 4])>,
         e: &Entry,
     ) -> f64 {
+        self.distance_of(link, world_from_link, brick, e, false)
+    }
+
+    /// [`Checker::distance`], or with `signed` the signed distance: negative when they overlap,
+    /// at least as large as minus the penetration depth (exactly that for polygons and for a
+    /// circle whose centre lies outside the link body; `−radius` when it lies inside).
+    fn distance_of(
+        &self,
+        link: usize,
+        world_from_link: &Isometry2,
+        brick: &mut Option<([Point2; 4], [Vector2; 4])>,
+        e: &Entry,
+        signed: bool,
+    ) -> f64 {
+        let clamp = |d: f64| if signed { d } else { d.max(0.0) };
         e.shapes
             .iter()
             .map(|s| match s {
@@ -273,7 +288,7 @@ impl Checker {
                             (local.x - local.x.clamp(x0, x1)).hypot(local.y) - c.radius
                         }
                     };
-                    (d - b.radius).max(0.0)
+                    clamp(d - b.radius)
                 }
                 ParryShape::Polygon(_, poly) => match &self.links[link] {
                     LinkShape::Cuboid(c, offset_x) => {
@@ -286,15 +301,23 @@ impl Checker {
                             let (x, y) = (Vector2::new(r.re, r.im), Vector2::new(-r.im, r.re));
                             (corners, [x, y, -x, -y])
                         });
-                        geom::convex_distance(&corners[..], &normals[..], poly.vertices(), poly.normals())
+                        if signed {
+                            geom::convex_signed_distance(
+                                &corners[..],
+                                &normals[..],
+                                poly.vertices(),
+                                poly.normals(),
+                            )
+                        } else {
+                            geom::convex_distance(&corners[..], &normals[..], poly.vertices(), poly.normals())
+                        }
                     }
                     LinkShape::Capsule(c) => {
                         let (a, b) = (
                             world_from_link * Point2::new(c.segment.a.x, c.segment.a.y),
                             world_from_link * Point2::new(c.segment.b.x, c.segment.b.y),
                         );
-                        (geom::segment_convex_distance(a, b, poly.vertices(), poly.normals()) - c.radius)
-                            .max(0.0)
+                        clamp(geom::segment_convex_distance(a, b, poly.vertices(), poly.normals()) - c.radius)
                     }
                 },
             })
@@ -459,6 +482,13 @@ impl Checker {
     /// capped at `cap[k]`: `min(true distance, cap)`, a lower bound that is exact below the cap.
     /// Obstacles whose bounding circle is farther than the best distance so far are skipped.
     pub(crate) fn link_distances(&self, q: JointPos, cap: [f64; 2]) -> [f64; 2] {
+        self.link_distances_of(q, cap, false)
+    }
+
+    /// As [`Checker::link_distances`], with `signed` the signed distances of
+    /// [`Checker::distance_of`] (each at least the true signed distance, so at most the true
+    /// distance plus nothing when apart: exact below the cap when positive).
+    pub(crate) fn link_distances_of(&self, q: JointPos, cap: [f64; 2], signed: bool) -> [f64; 2] {
         let poses = self.arm.link_poses(q);
         let joints = [Point2::origin(), self.arm.elbow(q)];
         let mut best = cap;
@@ -470,7 +500,7 @@ impl Checker {
                 if lower >= best[link] {
                     continue;
                 }
-                best[link] = best[link].min(self.distance(link, &world_from_link, &mut pose, e));
+                best[link] = best[link].min(self.distance_of(link, &world_from_link, &mut pose, e, signed));
             }
         }
         best
@@ -494,6 +524,34 @@ impl Checker {
                 };
                 let d = query::distance(&pos, &ball, &pos2, shape).map(|d| d.distance).unwrap_or(0.0);
                 best = best.min(d);
+            }
+        }
+        best
+    }
+
+    /// As [`Checker::tip_distance`], but where the tip lies inside an obstacle, minus its depth
+    /// there (the least depth over the convex pieces containing it): the signed distance.
+    pub(crate) fn tip_signed_distance(&self, q: JointPos, cap: f64) -> f64 {
+        let d = self.tip_distance(q, cap);
+        if d > 0.0 {
+            return d;
+        }
+        let tip = self.arm.tip(q);
+        let mut best = 0.0f64;
+        for e in &self.entries {
+            for s in &e.shapes {
+                let depth = match s {
+                    ParryShape::Ball(p, b) => {
+                        b.radius - (Point2::new(p.translation.x, p.translation.y) - tip).norm()
+                    }
+                    ParryShape::Polygon(_, poly) => poly
+                        .vertices()
+                        .iter()
+                        .zip(poly.normals())
+                        .map(|(v, n)| (v - tip).dot(n))
+                        .fold(f64::INFINITY, f64::min),
+                };
+                best = best.min(-depth);
             }
         }
         best

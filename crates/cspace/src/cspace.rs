@@ -26,6 +26,7 @@ use std::sync::OnceLock;
 
 use twolink_kin::{Arm, JointLimits, JointPos, Point2};
 
+use crate::band::{BandResolver, CellClasses};
 use crate::collision::{Checker, Contact};
 use crate::exact::{self, Bodies, Stop};
 use crate::fingerprint::Fnv64;
@@ -109,6 +110,9 @@ pub struct CSpace {
     regions: OnceLock<Vec<u32>>,
     /// The regions with the band (see [`CSpace::band_region`]), labelled on first use.
     band_regions: OnceLock<Vec<u32>>,
+    /// The cell-size answers of the band's squares ([`BandResolver::cell_excluded`]), kept
+    /// as they are asked.
+    cell_classes: CellClasses,
 }
 
 /// The clearance the band's cells and moves keep from the obstacles, beyond the margin, metres
@@ -183,6 +187,7 @@ impl CSpace {
             checker,
             regions: OnceLock::new(),
             band_regions: OnceLock::new(),
+            cell_classes: CellClasses::new(n1 as usize * n2 as usize),
         })
     }
 
@@ -304,6 +309,17 @@ impl CSpace {
         let labels = self.band_regions.get_or_init(|| self.label_band_regions());
         let l = labels[i * n2 + j];
         (l != 0).then_some(l)
+    }
+
+    /// The squares of the blocked cells, resolved on demand for one search (`band.rs`): each
+    /// free everywhere, or keeping less than [`BAND_CLEARANCE_M`] clear everywhere. Its
+    /// cell-size answers are kept in the C-space for the next search.
+    pub fn band_resolver(&self) -> BandResolver<'_> {
+        BandResolver::new(self)
+    }
+
+    pub(crate) fn cell_classes(&self) -> &CellClasses {
+        &self.cell_classes
     }
 
     fn label_band_regions(&self) -> Vec<u32> {
@@ -520,7 +536,7 @@ impl CSpace {
         self.checker.contacts(q, self.params.margin_m)
     }
 
-    fn bodies(&self) -> Bodies {
+    pub(crate) fn bodies(&self) -> Bodies {
         match self.params.collision {
             CollisionMode::FullLink => Bodies::Links,
             CollisionMode::Tip | CollisionMode::TipIk => Bodies::Tip,

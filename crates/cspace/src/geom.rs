@@ -125,6 +125,28 @@ pub(crate) fn convex_distance(
     vertex_edge_sq(a, b).min(vertex_edge_sq(b, a)).sqrt()
 }
 
+/// The signed distance of two closed convex polygons (as [`convex_distance`]), metres: their
+/// distance when they are apart, and minus the penetration depth when they overlap: the least
+/// overlap of their projections on the edge normals of either (the separating-axis theorem: the
+/// shortest translation that separates two convex polygons is along one of those normals).
+pub(crate) fn convex_signed_distance(
+    a: &[Point2],
+    a_normals: &[Vector2],
+    b: &[Point2],
+    b_normals: &[Vector2],
+) -> f64 {
+    if !convex_intersect(a, a_normals, b, b_normals) {
+        return convex_distance(a, a_normals, b, b_normals);
+    }
+    fn least_overlap(p: &[Point2], normals: &[Vector2], q: &[Point2]) -> f64 {
+        p.iter()
+            .zip(normals)
+            .map(|(v, n)| q.iter().map(|w| (v - w).dot(n)).fold(f64::NEG_INFINITY, f64::max))
+            .fold(f64::INFINITY, f64::min)
+    }
+    -least_overlap(a, a_normals, b).min(least_overlap(b, b_normals, a))
+}
+
 /// Distance from the segment `p`–`q` (`p ≠ q`) to a closed convex polygon, metres: the segment
 /// as a two-vertex polygon with normals `±n` in [`convex_distance`].
 pub(crate) fn segment_convex_distance(p: Point2, q: Point2, b: &[Point2], b_normals: &[Vector2]) -> f64 {

@@ -33,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod band;
 mod collision;
 mod cspace;
 mod error;
@@ -49,6 +50,7 @@ mod sweep;
 mod taught;
 mod workspace;
 
+pub use band::{BandResolver, MAX_SUBDIVISION};
 pub use collision::{Checker, Contact, Part};
 pub use cspace::{BAND_CLEARANCE_M, CSpace, Growth, SegmentContact};
 pub use error::{Error, ObstacleRef, Result};

@@ -1,0 +1,365 @@
+//! The band resolved: the cells the certified grid blocks, split into squares that are each
+//! free everywhere or keep less than a stated clearance everywhere, so that a passage narrower
+//! than a cell is found, and a "no path" can say that no path keeps that clearance.
+//!
+//! **Squares.** Each joint of a configuration in the closed square of half-size `r` about `q`
+//! is within `r` of `q`'s, so (the bound of the certified growth and of the exact segment check)
+//! a point of link 1 moves at most `L1·r` with `L1 = r1`, a point of link 2 at most `L2·r` with
+//! `L2 = a1 + 2·r2`, and the tip at most `(a1 + 2·a2)·r`. With `d_k` the signed distance of body
+//! `k` at `q` (negative inside an obstacle: minus the penetration depth, or more; it changes no
+//! faster than the bodies move) and `m` the margin, the square is
+//! - *free* when every body keeps `d_k − m > L_k·r + ε` (ε = [`EXACT_EPS_M`](crate::EXACT_EPS_M))
+//!   and the square meets no joint box (grown by [`JOINT_BOX_EPS_RAD`](crate::JOINT_BOX_EPS_RAD)):
+//!   every configuration of it is collision-free;
+//! - *excluded* when `min_k (d_k + L_k·r) − m < c` for the clearance `c`, or it lies inside a
+//!   joint box: no configuration of it keeps `c` clear of the obstacles;
+//! - else it is split in four.
+//!
+//! **Subdivision.** A blocked cell is resolved (on demand, [`BandResolver::square_free`]) down to
+//! `k × k` squares of half-size `r = Δ/(2k)` at most, `k` the least power of two with
+//! `L·Δ/k ≤ c − 2ε` (`L` the largest `L_k`; at most [`MAX_SUBDIVISION`]; 32 for the `sim` arm at
+//! 1°). At that size a square that is not free is excluded (some body has `d_k − m ≤ L_k·r + ε`,
+//! so every point has clearance at most `2·L·r + ε < c`): every square is decided. When `k` would
+//! exceed the cap, `c` grows to `L·Δ/k + 2ε` and [`BandResolver::clearance_m`] says so. A square
+//! that meets a joint box at the finest size is not free: joint boxes are resolved to `Δ/k`.
+//!
+//! **Cells.** The same test at the cell's own size ([`BandResolver::cell_excluded`]) says which
+//! blocked cells keep less than `c` everywhere; a path that keeps `c` clear crosses only cells
+//! that are free or not excluded, from face to face. Those answers are kept in the C-space.
+//!
+//! **Moves.** Two free squares that share a face are joined by the segment between their centres
+//! (it lies in the two); a free square and a free cell across a face through the foot of the
+//! square's centre on that face (each part lies in one free closed square or cell). Every such
+//! move is collision-free everywhere; `twolink-prm` searches them.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU8, Ordering};
+
+use twolink_kin::JointPos;
+
+use crate::cspace::{BAND_CLEARANCE_M, CSpace};
+use crate::exact::{Bodies, EXACT_EPS_M, JOINT_BOX_EPS_RAD};
+
+/// The most squares per joint a blocked cell is resolved into ([`BandResolver`]).
+pub const MAX_SUBDIVISION: usize = 128;
+
+/// Per-cell answers of the cell-size test, kept per C-space: 0 not yet asked, 1 kept (some
+/// configuration of the cell may keep the clearance), 2 excluded.
+#[derive(Debug, Default)]
+pub(crate) struct CellClasses(Box<[AtomicU8]>);
+
+impl CellClasses {
+    pub(crate) fn new(n: usize) -> CellClasses {
+        CellClasses((0..n).map(|_| AtomicU8::new(0)).collect())
+    }
+}
+
+impl Clone for CellClasses {
+    fn clone(&self) -> CellClasses {
+        CellClasses(self.0.iter().map(|a| AtomicU8::new(a.load(Ordering::Relaxed))).collect())
+    }
+}
+
+/// How a square is decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Square {
+    Free,
+    Excluded,
+    Split,
+}
+
+/// The squares of a C-space's blocked cells, resolved on demand (see the module doc): made by
+/// [`CSpace::band_resolver`] for one search; the cell-size answers are kept in the C-space.
+#[derive(Debug)]
+pub struct BandResolver<'a> {
+    cs: &'a CSpace,
+    k: usize,
+    clearance_m: f64,
+    half: f64,
+    origin: JointPos,
+    per_r: [f64; 2],
+    boxes: Vec<(JointPos, JointPos)>,
+    /// Per resolved blocked cell: its rows of free squares (bit `b` of row `a`), or `None` when
+    /// it has none.
+    masks: HashMap<usize, Option<Box<[u128]>>>,
+    evaluations: usize,
+}
+
+impl<'a> BandResolver<'a> {
+    pub(crate) fn new(cs: &'a CSpace) -> BandResolver<'a> {
+        let arm = cs.checker().arm();
+        let reach = cs.checker().reach();
+        let per_r = match cs.bodies() {
+            Bodies::Links => [reach[0], arm.a1() + 2.0 * reach[1]],
+            Bodies::Tip => [0.0, arm.a1() + 2.0 * arm.a2()],
+        };
+        let lmax = per_r[0].max(per_r[1]);
+        let step = cs.resolution_rad();
+        let want = BAND_CLEARANCE_M - 2.0 * EXACT_EPS_M;
+        let mut k = 1usize;
+        while lmax * step / k as f64 > want && k < MAX_SUBDIVISION {
+            k *= 2;
+        }
+        let clearance_m = BAND_CLEARANCE_M.max(lmax * step / k as f64 + 2.0 * EXACT_EPS_M);
+        BandResolver {
+            cs,
+            k,
+            clearance_m,
+            half: 0.5 * step / k as f64,
+            origin: cs.center(0, 0) - JointPos::new(0.5 * step, 0.5 * step),
+            per_r,
+            boxes: cs.checker().joint_boxes().collect(),
+            masks: HashMap::new(),
+            evaluations: 0,
+        }
+    }
+
+    /// The square of half-size `r` about `q`: free, excluded, or to be split.
+    fn classify(&mut self, q: JointPos, r: f64) -> Square {
+        let mut touches = false;
+        let e = JOINT_BOX_EPS_RAD;
+        for (mn, mx) in &self.boxes {
+            if q.q1 - r >= mn.q1 && q.q1 + r <= mx.q1 && q.q2 - r >= mn.q2 && q.q2 + r <= mx.q2 {
+                return Square::Excluded;
+            }
+            touches |= q.q1 - r <= mx.q1 + e
+                && q.q1 + r >= mn.q1 - e
+                && q.q2 - r <= mx.q2 + e
+                && q.q2 + r >= mn.q2 - e;
+        }
+        self.evaluations += 1;
+        let margin = self.cs.params().margin_m;
+        let move_m = [self.per_r[0] * r, self.per_r[1] * r];
+        let extra = self.clearance_m + 2.0 * EXACT_EPS_M;
+        let cap = [margin + move_m[0] + extra, margin + move_m[1] + extra];
+        let checker = self.cs.checker();
+        // signed: a square deep inside an obstacle is excluded at once
+        let d = match self.cs.bodies() {
+            Bodies::Links => checker.link_distances_of(q, cap, true),
+            Bodies::Tip => [f64::INFINITY, checker.tip_signed_distance(q, cap[1])],
+        };
+        let mut free = !touches;
+        let mut best = f64::INFINITY;
+        for b in 0..2 {
+            free &= d[b] - margin > move_m[b] + EXACT_EPS_M;
+            best = best.min(d[b] + move_m[b]);
+        }
+        if best - margin < self.clearance_m {
+            Square::Excluded
+        } else if free {
+            Square::Free
+        } else {
+            Square::Split
+        }
+    }
+
+    /// True when blocked cell `(i, j)` is excluded at its own size: no configuration of it keeps
+    /// the band's clearance. Free cells are never excluded. Kept per C-space.
+    pub fn cell_excluded(&mut self, i: usize, j: usize) -> bool {
+        let cs = self.cs;
+        if cs.is_free_cell(i, j) {
+            return false;
+        }
+        let c = i * cs.shape()[1] + j;
+        let slot = &cs.cell_classes().0[c];
+        match slot.load(Ordering::Relaxed) {
+            1 => false,
+            2 => true,
+            _ => {
+                let excluded = self.classify(cs.center(i, j), 0.5 * cs.resolution_rad()) == Square::Excluded;
+                slot.store(if excluded { 2 } else { 1 }, Ordering::Relaxed);
+                excluded
+            }
+        }
+    }
+
+    /// The free squares of blocked cell `c` (row-major index), resolved on first use.
+    fn mask(&mut self, i: usize, j: usize) -> Option<&[u128]> {
+        let c = i * self.cs.shape()[1] + j;
+        if !self.masks.contains_key(&c) {
+            let m = self.resolve(i, j);
+            self.masks.insert(c, m);
+        }
+        self.masks[&c].as_deref()
+    }
+
+    fn resolve(&mut self, i: usize, j: usize) -> Option<Box<[u128]>> {
+        if self.cell_excluded(i, j) {
+            return None;
+        }
+        let k = self.k;
+        let lim = *self.cs.limits();
+        let mut rows = vec![0u128; k];
+        let mut stack = vec![(self.cs.center(i, j), 0.5 * self.cs.resolution_rad(), 0usize, 0usize, k)];
+        while let Some((q, r, a0, b0, s)) = stack.pop() {
+            match self.classify(q, r) {
+                Square::Free => {
+                    for (a, row) in rows.iter_mut().enumerate().skip(a0).take(s) {
+                        for b in b0..b0 + s {
+                            if lim.contains(self.square_center(i * k + a, j * k + b)) {
+                                *row |= 1 << b;
+                            }
+                        }
+                    }
+                }
+                Square::Split if s > 1 => {
+                    let (h, rr) = (s / 2, 0.5 * r);
+                    for (da, db) in [(0usize, 0usize), (0, 1), (1, 0), (1, 1)] {
+                        let c = JointPos::new(
+                            q.q1 + (2.0 * da as f64 - 1.0) * rr,
+                            q.q2 + (2.0 * db as f64 - 1.0) * rr,
+                        );
+                        stack.push((c, rr, a0 + da * h, b0 + db * h, h));
+                    }
+                }
+                Square::Excluded | Square::Split => {}
+            }
+        }
+        rows.iter().any(|&w| w != 0).then(|| rows.into_boxed_slice())
+    }
+
+    /// Squares per joint of a resolved cell, `k`.
+    pub fn subdivision(&self) -> usize {
+        self.k
+    }
+
+    /// The clearance `c` the band decides, metres: [`BAND_CLEARANCE_M`], or more when the
+    /// resolution needs more than [`MAX_SUBDIVISION`] squares per joint (see the module doc).
+    pub fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+
+    /// The half-size of a finest square, radians: `Δ/(2k)`.
+    pub fn square_half_rad(&self) -> f64 {
+        self.half
+    }
+
+    /// Distance evaluations made so far (by this resolver).
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// Blocked cells resolved into squares so far.
+    pub fn resolved_cells(&self) -> usize {
+        self.masks.len()
+    }
+
+    /// The fine coordinates per joint, `[n1·k, n2·k]`.
+    pub fn fine_shape(&self) -> [usize; 2] {
+        let [n1, n2] = self.cs.shape();
+        [n1 * self.k, n2 * self.k]
+    }
+
+    /// True when the square at fine coordinates `(fi, fj)` lies in a blocked cell and is free
+    /// everywhere (its centre inside the joint limits); resolves its cell on first use.
+    pub fn square_free(&mut self, fi: usize, fj: usize) -> bool {
+        let k = self.k;
+        let [n1, n2] = self.cs.shape();
+        let (i, j) = (fi / k, fj / k);
+        if i >= n1 || j >= n2 || self.cs.is_free_cell(i, j) {
+            return false;
+        }
+        self.mask(i, j).is_some_and(|rows| rows[fi % k] >> (fj % k) & 1 == 1)
+    }
+
+    /// The centre of the square at fine coordinates `(fi, fj)`.
+    pub fn square_center(&self, fi: usize, fj: usize) -> JointPos {
+        JointPos::new(
+            self.origin.q1 + (2 * fi + 1) as f64 * self.half,
+            self.origin.q2 + (2 * fj + 1) as f64 * self.half,
+        )
+    }
+
+    /// The fine coordinates of the square containing `q`, or `None` outside the grid.
+    pub fn square_of(&self, q: JointPos) -> Option<[usize; 2]> {
+        let [f1, f2] = self.fine_shape();
+        let side = 2.0 * self.half;
+        let at = |x: f64, o: f64, n: usize| {
+            let v = ((x - o) / side).floor();
+            (v >= 0.0 && v < n as f64).then_some(v as usize)
+        };
+        Some([at(q.q1, self.origin.q1, f1)?, at(q.q2, self.origin.q2, f2)?])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{CSpaceParams, ObstacleSpec, Obstacles};
+    use twolink_kin::Arm;
+
+    #[test]
+    fn squares_and_cells_are_decided_soundly() {
+        let arm = Arm::sim();
+        let specs = [
+            ObstacleSpec::Circle { name: None, center_m: [0.6, 0.0], radius_m: 0.05 },
+            ObstacleSpec::Rect { name: None, center_m: [0.0, 0.55], size_m: [0.2, 0.1], angle_deg: 17.0 },
+        ];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+        let mut band = cs.band_resolver();
+        // L = a1 + 2·r2 = 0.5 + 2·hypot(0.4, 0.05) for the sim arm's link 2: the least power of
+        // two with L·Δ/k ≤ c − 2ε
+        let l = 0.5 + 2.0 * 0.4f64.hypot(0.05);
+        let k = band.subdivision();
+        let d = 1f64.to_radians();
+        assert!(k.is_power_of_two());
+        assert!(l * d / k as f64 <= BAND_CLEARANCE_M - 2.0 * EXACT_EPS_M);
+        assert!(l * d / (k / 2) as f64 > BAND_CLEARANCE_M - 2.0 * EXACT_EPS_M);
+        assert_eq!(band.clearance_m(), BAND_CLEARANCE_M);
+        let [n1, n2] = cs.shape();
+        let margin = cs.params().margin_m;
+        let h = band.square_half_rad();
+        let (mut free_squares, mut excluded_cells, mut kept_cells) = (0, 0, 0);
+        for i in (0..n1).step_by(3) {
+            for j in (0..n2).step_by(3) {
+                if cs.is_free_cell(i, j) {
+                    assert!(!band.cell_excluded(i, j));
+                    continue;
+                }
+                // an excluded cell keeps less than the clearance at every sample
+                let c = cs.center(i, j);
+                if band.cell_excluded(i, j) {
+                    excluded_cells += 1;
+                    for (x, y) in
+                        [(0.0, 0.0), (-0.5, -0.5), (0.5, 0.5), (-0.5, 0.5), (0.5, -0.5), (0.2, -0.3)]
+                    {
+                        let q = JointPos::new(c.q1 + x * d, c.q2 + y * d);
+                        assert!(
+                            !cs.checker().is_free_exact(q, margin + BAND_CLEARANCE_M),
+                            "cell ({i}, {j}) is excluded but {q} keeps the clearance"
+                        );
+                    }
+                    continue;
+                }
+                kept_cells += 1;
+                // a free square is collision-free at its corners and centre
+                for a in (0..k).step_by(5) {
+                    for b in (0..k).step_by(3) {
+                        let (fi, fj) = (i * k + a, j * k + b);
+                        if !band.square_free(fi, fj) {
+                            continue;
+                        }
+                        free_squares += 1;
+                        let s = band.square_center(fi, fj);
+                        assert_eq!(band.square_of(s), Some([fi, fj]));
+                        for (x, y) in [(0.0, 0.0), (-h, -h), (h, h), (-h, h), (h, -h)] {
+                            let q = JointPos::new(s.q1 + x, s.q2 + y);
+                            assert!(cs.checker().is_free_exact(q, margin), "square ({fi}, {fj}) at {q}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            free_squares > 100 && excluded_cells > 100 && kept_cells > 10,
+            "{free_squares} {excluded_cells} {kept_cells}"
+        );
+        // the answers are kept in the C-space: a second resolver asks nothing again
+        let mut again = cs.band_resolver();
+        for (i, j) in [(174, 174), (0, 0), (60, 120)] {
+            assert_eq!(again.cell_excluded(i, j), band.cell_excluded(i, j));
+        }
+        assert_eq!(again.evaluations(), 0);
+    }
+}
