@@ -23,6 +23,7 @@ use twolink_kin::{Arm, JointMetric, JointPos};
 use twolink_kin::interpolate;
 
 use crate::End;
+use crate::fine::fine_route;
 use crate::nopath::NoPath;
 use crate::path::{
     COINCIDE_RAD, PathPlan, SegmentCost, Source, check_config, check_segments, grid_certifies, segment_cost,
@@ -118,10 +119,24 @@ pub(crate) fn grid_route(
     let mut banned: Vec<usize> = Vec::new();
     let certifies = grid_certifies(cspace);
     if certifies {
-        // the certified grid first; where it has no path, the band along the obstacles
-        return Ok(grid_path(cspace, metric, cost, start, goal, &banned, false)
+        // the certified grid first; where it has no path, the band of cell centres along the
+        // obstacles, then the blocked cells resolved by subdivision (`fine.rs`)
+        if let Some((path, total, _)) = grid_path(cspace, metric, cost, start, goal, &banned, false)
             .or_else(|| grid_path(cspace, metric, cost, start, goal, &banned, true))
-            .map(|(path, total, _)| (path, total)));
+        {
+            return Ok(Some((path, total)));
+        }
+        let arm = cspace.checker().arm();
+        let goal_tip = arm.tip(goal);
+        let heuristic = |p: JointPos| match cost {
+            Cost::Joint => metric.distance(p, goal),
+            Cost::Tip => (arm.tip(p) - goal_tip).norm(),
+        };
+        let seg = |a: JointPos, b: JointPos| segment_cost(cost, metric, arm, a, b);
+        return match fine_route(cspace, &seg, &heuristic, start, goal) {
+            Ok(found) => Ok(Some(found)),
+            Err(band) => Err(NoPath::Separated { resolution_rad: cspace.resolution_rad(), band: Some(band) }),
+        };
     }
     for _ in 0..=MAX_REPAIRS {
         let Some((path, total, cells)) = grid_path(cspace, metric, cost, start, goal, &banned, false) else {
@@ -152,7 +167,7 @@ pub(crate) const ATTACH_RINGS: usize = 8;
 
 /// The free cells `q` sees along a free segment ([`segment_ok`]): the first ring around its cell
 /// (up to [`ATTACH_RINGS`]) that has any, with the segment costs.
-fn attach(
+pub(crate) fn attach(
     cspace: &CSpace,
     q: JointPos,
     banned: &[usize],
@@ -375,11 +390,7 @@ pub(crate) fn grid_path(
                         }
                         let fd = cspace.is_free_cell(a, b);
                         let ok = if fc && fd {
-                            if i + 1 >= m1 || j + 1 >= m2 || a + 1 >= m1 || b + 1 >= m2 {
-                                cspace.segment_free(point(c), point(d))
-                            } else {
-                                a == i || b == j || (cspace.is_free_cell(a, j) && cspace.is_free_cell(i, b))
-                            }
+                            free_move(cspace, [m1, m2], i, j, a, b)
                         } else {
                             cspace.band_region(a, b).is_some()
                                 && cspace.segment_clear_exact(point(c), point(d), BAND_CLEARANCE_M)
@@ -444,6 +455,18 @@ pub(crate) fn grid_path(
         }
         None
     })
+}
+
+/// True when the grid graph joins the free cells `(i, j)` and `(a, b)` (8-neighbours; `m` the
+/// usable cells): an axis move, or a diagonal whose two side cells are free too; next to the
+/// clamped edge cells, the supercover check of the segment between their points.
+pub(crate) fn free_move(cspace: &CSpace, m: [usize; 2], i: usize, j: usize, a: usize, b: usize) -> bool {
+    let [m1, m2] = m;
+    if i + 1 >= m1 || j + 1 >= m2 || a + 1 >= m1 || b + 1 >= m2 {
+        cspace.segment_free(cspace.point(i, j), cspace.point(a, b))
+    } else {
+        a == i || b == j || (cspace.is_free_cell(a, j) && cspace.is_free_cell(i, b))
+    }
 }
 
 /// A move between the points of two free cells next to the clamped edge: the grid's supercover

@@ -53,6 +53,7 @@
 mod direct;
 mod error;
 mod file;
+mod fine;
 mod grid;
 mod knn;
 mod nopath;
@@ -69,7 +70,7 @@ pub use direct::{
 pub use error::{Error, Result};
 pub use file::FILE_VERSION;
 pub use grid::plan_grid;
-pub use nopath::{End, Length, NoPath, Sparse};
+pub use nopath::{BandAnswer, End, Length, NoPath, Sparse};
 pub use path::{PathPlan, Source};
 pub use roadmap::{Roadmap, RoadmapStats};
 pub use spec::{

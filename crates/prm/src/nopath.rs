@@ -159,20 +159,18 @@ pub enum NoPath {
         nearest: Option<Box<Contact>>,
     },
     /// The grid planner found no path: start and goal lie in different free regions of the
-    /// C-space grid, so no path exists at this resolution, and (`band_clearance_m`, on a certified
-    /// grid) none either through the band of blocked cells whose points keep that clearance, by
-    /// moves the exact check keeps that clear ([`twolink_cspace::CSpace::band_region`]).
+    /// C-space grid, so no path exists at this resolution; on a certified grid, `band` says what
+    /// the blocked cells add ([`BandAnswer`]).
     #[error(
         "no path exists: start and goal lie in different free regions of the C-space grid (at {:.4}° resolution){}",
         resolution_rad.to_degrees(),
-        band_clearance_m.map(|c| format!(", and no way through its blocked cells' centres clears the obstacles by {:.1} mm", c * 1e3)).unwrap_or_default()
+        band.map(|b| b.to_string()).unwrap_or_default()
     )]
     Separated {
         /// The grid resolution, radians.
         resolution_rad: f64,
-        /// The clearance of the band search, metres; `None` when the grid does not certify its
-        /// cells (no band search).
-        band_clearance_m: Option<f64>,
+        /// What the band of blocked cells adds; `None` when the grid does not certify its cells.
+        band: Option<BandAnswer>,
     },
     /// The roadmap does not connect start and goal although the grid does.
     #[error(
@@ -220,13 +218,45 @@ pub enum NoPath {
     },
 }
 
-impl NoPath {
-    /// "No path exists" on this C-space (with the band's clearance when its grid certifies).
-    pub(crate) fn separated(cspace: &twolink_cspace::CSpace) -> NoPath {
-        NoPath::Separated {
-            resolution_rad: cspace.resolution_rad(),
-            band_clearance_m: crate::path::grid_certifies(cspace).then_some(twolink_cspace::BAND_CLEARANCE_M),
+/// What the blocked cells of a certified grid add to "no path exists" (`fine.rs`): neither
+/// the cell centres that keep `clearance_m` clear ([`twolink_cspace::CSpace::band_region`]) nor
+/// the squares of the blocked cells, resolved as the search reached them, have a way through.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandAnswer {
+    /// The clearance, metres ([`twolink_cspace::BAND_CLEARANCE_M`], or more on a coarse grid).
+    pub clearance_m: f64,
+    /// True when it is proven that no path keeps `clearance_m` clear of the obstacles outside
+    /// the 3 × 3 cells around each end: every way between them crosses a blocked cell that keeps
+    /// less everywhere ([`twolink_cspace::BandResolver::cell_excluded`]).
+    pub proven: bool,
+    /// Squares per joint of a resolved blocked cell.
+    pub subdivision: usize,
+    /// Blocked cells the search resolved into squares before it gave up (0 when proven).
+    pub resolved_cells: usize,
+}
+
+impl std::fmt::Display for BandAnswer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mm = self.clearance_m * 1e3;
+        if self.proven {
+            write!(
+                f,
+                ", and no path keeps {mm:.1} mm clear of the obstacles beyond the cells around its ends: every way between them crosses blocked cells that keep less everywhere"
+            )
+        } else {
+            write!(
+                f,
+                "; no way through its blocked cells' centres clears the obstacles by {mm:.1} mm, and none was found through {} blocked cells resolved into {} × {} squares (a narrower passage is not ruled out)",
+                self.resolved_cells, self.subdivision, self.subdivision
+            )
         }
+    }
+}
+
+impl NoPath {
+    /// "No path exists" on a grid that does not certify its cells (no band).
+    pub(crate) fn separated(cspace: &twolink_cspace::CSpace) -> NoPath {
+        NoPath::Separated { resolution_rad: cspace.resolution_rad(), band: None }
     }
 }
 
@@ -259,14 +289,20 @@ mod tests {
             r.to_string(),
             r#"goal (0.000000, 1.000000) rad lies in a blocked cell of the C-space grid, 0.0123 m from obstacles[1] (rect "shelf"), inside the grid's safety bound"#
         );
-        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band_clearance_m: None };
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: None };
         assert_eq!(
             r.to_string(),
             "no path exists: start and goal lie in different free regions of the C-space grid (at 1.0000° resolution)"
         );
-        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band_clearance_m: Some(5e-4) };
+        let band = BandAnswer { clearance_m: 5e-4, proven: true, subdivision: 32, resolved_cells: 0 };
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: Some(band) };
         assert!(r.to_string().ends_with(
-            "(at 1.0000° resolution), and no way through its blocked cells' centres clears the obstacles by 0.5 mm"
+            "(at 1.0000° resolution), and no path keeps 0.5 mm clear of the obstacles beyond the cells around its ends: every way between them crosses blocked cells that keep less everywhere"
+        ));
+        let band = BandAnswer { proven: false, resolved_cells: 513, ..band };
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: Some(band) };
+        assert!(r.to_string().ends_with(
+            "(at 1.0000° resolution); no way through its blocked cells' centres clears the obstacles by 0.5 mm, and none was found through 513 blocked cells resolved into 32 × 32 squares (a narrower passage is not ruled out)"
         ));
         let r = NoPath::TooSparse {
             nodes: 50,

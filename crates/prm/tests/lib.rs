@@ -4,6 +4,7 @@
 //! save/load and corrupt files; the thesis test of SPEC §5.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions
 
+mod band;
 mod build;
 mod common;
 mod given_paths;

@@ -59,8 +59,13 @@ pub enum Class {
     Unrepaired,
     /// A roadmap path where the grid planner has none (an end joined through the band).
     ThroughBand,
+    /// A grid planner path through the squares of resolved blocked cells, where the flood fill
+    /// over cells and cell centres finds none (the path is checked densely like every other).
+    ThroughSquares,
     /// No path exists at this resolution, and the grid planner agrees.
     Separated,
+    /// As `Separated`, and proven to keep no path with the band's clearance.
+    SeparatedProven,
     /// The roadmap is too sparse (the grid planner has a path).
     TooSparse,
     /// The random walk failed where A* finds a path.
@@ -80,7 +85,9 @@ impl fmt::Display for Class {
             Class::BlockedCell => "start or goal in a blocked cell (within the certified bound)",
             Class::Unrepaired => "uncertified grid: paths kept failing the exact check",
             Class::ThroughBand => "roadmap path where the grid has none (an end joined through the band)",
+            Class::ThroughSquares => "grid path through resolved squares, none through cells and centres",
             Class::Separated => "no path exists, grid planner and flood fill agree",
+            Class::SeparatedProven => "of them proven: no path keeps the band's clearance",
             Class::TooSparse => "roadmap too sparse (the grid planner has a path)",
             Class::WalkFailed => "random walk failed (A* finds a path)",
         })
@@ -191,12 +198,18 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
         }
         let ends_ok = matches!(reference, Ok(_) | Err(NoPath::Separated { .. }));
         let certifies = cs.params().certified && cs.params().collision != CollisionMode::TipIk;
-        if certifies && ends_ok && reference.is_ok() != grid_connected(&cs, rm.metric(), a, b) {
-            let says = if reference.is_ok() { "a path" } else { "none" };
-            t.violation(
-                false,
-                format!("{label}: the grid planner finds {says}, the flood fill does not agree"),
-            );
+        if certifies && ends_ok {
+            // the flood fill over cells and cell centres: where it finds a path, so must the
+            // grid planner; the planner may find more through the squares of resolved blocked
+            // cells (narrower than a cell)
+            match (reference.is_ok(), grid_connected(&cs, rm.metric(), a, b)) {
+                (false, true) => t.violation(
+                    false,
+                    format!("{label}: the grid planner finds none, the flood fill finds a path"),
+                ),
+                (true, false) => t.add(Class::ThroughSquares),
+                _ => {}
+            }
         }
         let mut raw_cost = [None; 2];
         for (method, shortcut, fallback) in [
@@ -249,6 +262,11 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
                     let class = classify(e);
                     if let Some(c) = class {
                         t.add(c);
+                    }
+                    if let NoPath::Separated { band: Some(b), .. } = e
+                        && b.proven
+                    {
+                        t.add(Class::SeparatedProven);
                     }
                     if fallback == Fallback::Grid && reference.is_ok() {
                         t.violation(false, format!("{run}: says {e:?} though the grid planner has a path"));
