@@ -31,18 +31,11 @@ impl std::fmt::Display for Quantity {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter is NaN, infinite or out of range: kin's [`ParamError`], the one vocabulary of
-    /// bad numbers.
+    /// A parameter is NaN, infinite or out of range, a field that the chosen options need is
+    /// absent, or two options do not go together ([`ParamError::Invalid`]): kin's
+    /// [`ParamError`], the one vocabulary of bad parameters.
     #[error(transparent)]
     Param(#[from] ParamError),
-    /// A field that the chosen options need is absent, or two options do not go together.
-    #[error("{field}: {problem}")]
-    Invalid {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// What is wrong, e.g. "is required when timing = \"limits\"".
-        problem: String,
-    },
     /// A trajectory needs a start and a goal.
     #[error("a trajectory needs at least 2 waypoints (start and goal), got {count}")]
     TooFewWaypoints {
@@ -94,7 +87,6 @@ impl Error {
     pub fn field(&self) -> Option<&str> {
         match self {
             Error::Param(p) => Some(p.field()),
-            Error::Invalid { field, .. } => Some(field),
             _ => None,
         }
     }

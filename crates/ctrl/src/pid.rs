@@ -40,7 +40,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use twolink_kin::param::{finite, non_negative, positive};
+use twolink_kin::param::{ParamError, finite, non_negative, positive};
 
 /// The lab controllers' output saturation, ±3.14 drive units (the thesis' setting, ±10 V after
 /// scaling; the number is the thesis', not π).
@@ -207,24 +207,24 @@ impl PidParams {
             }
         }
         if self.output_min >= self.output_max {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: field("output_min"),
                 problem: format!(
                     "lower output limit {} must be below the upper limit {}",
                     self.output_min, self.output_max
                 ),
-            });
+            }));
         }
         if self.d > 0.0 && self.filter_method == Discretization::ForwardEuler && self.n * sample_time_s >= 2.0
         {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: field("n"),
                 problem: format!(
                     "n = {} with sample_time_s = {sample_time_s}: the forward-Euler derivative filter is \
                      unstable unless n·sample_time_s < 2 (use a smaller n or another filter_method)",
                     self.n
                 ),
-            });
+            }));
         }
         Ok(())
     }
@@ -285,7 +285,7 @@ impl Pid {
     ///
     /// # Errors
     /// [`Error::Param`] for a non-finite or negative gain, `N ≤ 0`,
-    /// `sample_time_s ≤ 0`, a NaN limit; [`Error::Invalid`] for `output_min ≥ output_max` or an
+    /// `sample_time_s ≤ 0`, a NaN limit; [`ParamError::Invalid`] for `output_min ≥ output_max` or an
     /// unstable forward-Euler filter (`D > 0` and `N·Ts ≥ 2`). Fields are named as in
     /// [`PidParams`] (`n`, `output_min`, …).
     pub fn new(params: PidParams, sample_time_s: f64) -> Result<Pid> {
@@ -406,7 +406,10 @@ mod tests {
             .unwrap_err();
         assert!(e.to_string().starts_with("output_min: lower output limit 1 must be below"), "{e}");
         let unstable = PidParams { d: 1.0, n: 100.0, ..PidParams::default() };
-        assert!(matches!(Pid::new(unstable, 0.02), Err(Error::Invalid { .. })));
+        assert!(matches!(
+            Pid::new(unstable, 0.02),
+            Err(Error::Param(twolink_kin::param::ParamError::Invalid { .. }))
+        ));
         let tustin = PidParams { filter_method: Discretization::Trapezoidal, ..unstable };
         assert!(Pid::new(tustin, 0.02).is_ok());
     }

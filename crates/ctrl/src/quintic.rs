@@ -30,7 +30,7 @@
 use nalgebra::{Matrix6, Vector6};
 
 use crate::error::{Error, Result};
-use twolink_kin::param::{finite, positive};
+use twolink_kin::param::{ParamError, finite, positive};
 
 /// Peak velocity of a rest-to-rest quintic is `PEAK_VELOCITY · |Δq| / T`.
 pub const PEAK_VELOCITY: f64 = 15.0 / 8.0;
@@ -96,9 +96,11 @@ impl Coefficients {
             20.0 * t3,  12.0 * t2,  6.0 * t,  2.0,      0.0, 0.0,
         ]);
         let q = Vector6::new(start.q, start.qd, start.qdd, end.q, end.qd, end.qdd);
-        let a = m.lu().solve(&q).ok_or_else(|| Error::Invalid {
-            field: "duration_s".into(),
-            problem: format!("the quintic system is singular for T = {t} s"),
+        let a = m.lu().solve(&q).ok_or_else(|| {
+            Error::from(ParamError::Invalid {
+                field: "duration_s".into(),
+                problem: format!("the quintic system is singular for T = {t} s"),
+            })
         })?;
         Ok(Self([a[0], a[1], a[2], a[3], a[4], a[5]]))
     }

@@ -37,7 +37,7 @@ use twolink_kin::Arm;
 
 use crate::error::{Error, Result};
 use crate::{AntiWindup, Controller, Discretization, JointControl, MotionLimits, PidParams, Profile, Timing};
-use twolink_kin::param::{finite, positive};
+use twolink_kin::param::{ParamError, finite, positive};
 
 /// The largest number of rows a sampled table may have (10⁷: 2.8 h at 1 kHz, ≈ 560 MB).
 pub const MAX_SAMPLES: f64 = 1e7;
@@ -109,7 +109,7 @@ impl TrajectorySpec {
     /// `limits` given one of the two limit arrays and the quintic profile.
     ///
     /// # Errors
-    /// [`Error::Param`] or [`Error::Invalid`] naming the field
+    /// [`Error::Param`] or [`ParamError::Invalid`] naming the field
     /// (`trajectory.rate_hz`, `trajectory.max_velocity_rad_s[1]`, …).
     pub fn validate(&self) -> Result<()> {
         positive("trajectory.duration_s", self.duration_s)?;
@@ -117,13 +117,13 @@ impl TrajectorySpec {
         if !matches!(self.timing, Timing::Limits | Timing::Smooth)
             && self.duration_s * self.rate_hz > MAX_SAMPLES
         {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: "trajectory.rate_hz".into(),
                 problem: format!(
                     "{} Hz over {} s is more than {MAX_SAMPLES:e} samples",
                     self.rate_hz, self.duration_s
                 ),
-            });
+            }));
         }
         for (name, limits) in [
             ("max_velocity_rad_s", self.max_velocity_rad_s),
@@ -136,19 +136,19 @@ impl TrajectorySpec {
         }
         if self.timing == Timing::Limits {
             if self.max_velocity_rad_s.is_none() && self.max_acceleration_rad_s2.is_none() {
-                return Err(Error::Invalid {
+                return Err(Error::from(ParamError::Invalid {
                     field: "trajectory.max_velocity_rad_s".into(),
                     problem: "this or max_acceleration_rad_s2 is required when timing = \"limits\"".into(),
-                });
+                }));
             }
             if self.profile == Profile::Linear {
-                return Err(Error::Invalid {
+                return Err(Error::from(ParamError::Invalid {
                     field: "trajectory.timing".into(),
                     problem:
                         "\"limits\" needs profile = \"quintic\": the linear profile's velocity jumps at \
                               every waypoint, so no acceleration limit can hold"
                             .into(),
-                });
+                }));
             }
         }
         if self.timing == Timing::Smooth {
@@ -158,21 +158,21 @@ impl TrajectorySpec {
                 ("max_jerk_rad_s3", self.max_jerk_rad_s3.is_some()),
             ] {
                 if !given {
-                    return Err(Error::Invalid {
+                    return Err(Error::from(ParamError::Invalid {
                         field: format!("trajectory.{name}"),
                         problem:
                             "is required when timing = \"smooth\" (a scene fills it from its plant's drive)"
                                 .into(),
-                    });
+                    }));
                 }
             }
             if self.profile == Profile::Linear {
-                return Err(Error::Invalid {
+                return Err(Error::from(ParamError::Invalid {
                     field: "trajectory.profile".into(),
                     problem:
                         "timing = \"smooth\" has its own jerk-limited shape: leave profile at \"quintic\""
                             .into(),
-                });
+                }));
             }
         }
         Ok(())

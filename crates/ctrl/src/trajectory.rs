@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::smooth::{Smooth, SmoothShape};
 use crate::spec::MAX_SAMPLES;
 use crate::{MotionLimits, Profile, Table, Timing, TrajectorySpec};
+use twolink_kin::param::ParamError;
 
 /// The reference at one instant: angles, velocities and accelerations of both joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,7 +104,7 @@ impl Trajectory {
     ///
     /// # Errors
     /// As [`TrajectorySpec::validate`]; [`Error::TooFewWaypoints`] for fewer than 2 waypoints;
-    /// [`Error::NonFiniteWaypoint`]; [`Error::Invalid`] (field `trajectory.rate_hz`) when a
+    /// [`Error::NonFiniteWaypoint`]; [`ParamError::Invalid`] (field `trajectory.rate_hz`) when a
     /// `limits` trajectory would need more than 10⁷ samples, or (field `trajectory.duration_s`)
     /// when a segment that moves gets so little time, or moves so far, that its velocity or
     /// acceleration is not a finite number (a `duration_s` of 1e-300 s, waypoints 1e308 rad apart).
@@ -172,7 +173,7 @@ impl Trajectory {
             .map(|(w, b)| Segment { start_s: b[0], end_s: b[1], from: w[0], to: w[1] })
             .collect();
         if let Some((index, seg)) = segments.iter().enumerate().find(|(_, s)| !s.representable()) {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: "trajectory.duration_s".into(),
                 problem: format!(
                     "segment {index} from {} to {} would last {} s: too short (or too long a move) for \
@@ -181,7 +182,7 @@ impl Trajectory {
                     seg.to,
                     seg.duration_s()
                 ),
-            });
+            }));
         }
         if let Some(s) = &smooth {
             // the passing times sum to the motion's end, not an ulp off
@@ -192,13 +193,13 @@ impl Trajectory {
             _ => spec.duration_s,
         };
         if duration_s * spec.rate_hz > MAX_SAMPLES {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: "trajectory.rate_hz".into(),
                 problem: format!(
                     "the limits give a {duration_s} s trajectory, more than {MAX_SAMPLES:e} samples at {} Hz",
                     spec.rate_hz
                 ),
-            });
+            }));
         }
         Ok(Self {
             profile: spec.profile,

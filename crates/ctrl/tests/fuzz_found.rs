@@ -3,6 +3,7 @@
 use crate::common::*;
 use twolink_ctrl::quintic::{self};
 use twolink_ctrl::{Discretization, Error, Pid, PidParams, Profile, Timing, Trajectory, TrajectorySpec};
+use twolink_kin::param::ParamError;
 use twolink_kin::{JointPos, Vector2};
 
 #[test]
@@ -41,7 +42,10 @@ fn segments_without_representable_motion_are_rejected() {
     // 5e-324 s / 2 rounds to 0 s for a segment that moves 1 rad
     let s = TrajectorySpec { duration_s: 5e-324, ..TrajectorySpec::default() };
     let e = Trajectory::new(&path, &s).unwrap_err();
-    assert!(matches!(&e, Error::Invalid { field, .. } if field == "trajectory.duration_s"), "{e}");
+    assert!(
+        matches!(&e, Error::Param(ParamError::Invalid { field, .. }) if field == "trajectory.duration_s"),
+        "{e}"
+    );
     assert!(
         e.to_string().contains("segment 0 from (0.000000, 0.000000) rad to (1.000000, 0.000000) rad"),
         "{e}"

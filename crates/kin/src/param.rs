@@ -1,11 +1,13 @@
 //! Validation of scalar parameters: the one set of checks every crate's scene tables use, so a
 //! bad number reads the same everywhere. kin, ctrl and sim wrap a [`ParamError`] unchanged in
 //! their `Error::Param` (`#[error(transparent)]`, `From`, so the `?` operator does it), and each
-//! of their errors answers `field()` with the scene-file name it is about.
+//! of their errors answers `field()` with the scene-file name it is about. A value that is wrong
+//! only with the others ([`ParamError::Invalid`], `field: problem`) is one of them too.
 
-/// A scalar parameter that failed validation. `field` is the scene-file name of the value, e.g.
+/// A parameter that failed validation. `field` is the scene-file name of the value, e.g.
 /// `plant.step_s` or `link_lengths_m[0]`.
-/// Exhaustive on purpose: the two ways a single number is bad.
+/// Exhaustive on purpose: the two ways a single number is bad, and a value that is wrong with
+/// the others (or missing when they need it).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// NaN or infinite.
@@ -26,6 +28,15 @@ pub enum ParamError {
         /// What the value must satisfy, e.g. "must be positive".
         expected: &'static str,
     },
+    /// Wrong together with other values, or absent when they need it:
+    /// `trajectory.timing: "limits" needs profile = "quintic" …`.
+    #[error("{field}: {problem}")]
+    Invalid {
+        /// The parameter, named as in the scene file.
+        field: String,
+        /// What is wrong, as a sentence fragment.
+        problem: String,
+    },
 }
 
 impl ParamError {
@@ -36,7 +47,9 @@ impl ParamError {
     /// ```
     pub fn field(&self) -> &str {
         match self {
-            ParamError::NonFinite { field, .. } | ParamError::OutOfRange { field, .. } => field,
+            ParamError::NonFinite { field, .. }
+            | ParamError::OutOfRange { field, .. }
+            | ParamError::Invalid { field, .. } => field,
         }
     }
 }

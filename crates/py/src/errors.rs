@@ -220,7 +220,6 @@ impl From<Error> for PyErr {
             Error::Sim(twolink_sim::Error::Io { path, source }) => os_error(path, source),
             Error::Sim(
                 twolink_sim::Error::Param(_)
-                | twolink_sim::Error::Invalid { .. }
                 | twolink_sim::Error::Control { .. }
                 | twolink_sim::Error::Ctrl(_),
             ) => ParameterError::new_err(e.to_string()),

@@ -8,18 +8,12 @@ use twolink_kin::param::ParamError;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter is NaN, infinite or out of range (`field` uses the scene-file name, e.g.
-    /// `plant.friction.coulomb_nm[1]`): kin's [`ParamError`], the one vocabulary of bad numbers.
+    /// A parameter is NaN, infinite or out of range, or a combination of parameters is invalid
+    /// ([`ParamError::Invalid`]; `field` uses the scene-file name, e.g.
+    /// `plant.friction.coulomb_nm[1]`): kin's [`ParamError`], the one vocabulary of bad
+    /// parameters.
     #[error(transparent)]
     Param(#[from] ParamError),
-    /// A combination of parameters is invalid.
-    #[error("{field}: {problem}")]
-    Invalid {
-        /// The parameter, named as in the scene file.
-        field: String,
-        /// What is wrong, as a sentence fragment.
-        problem: String,
-    },
     /// The start pose is not a valid configuration of the arm.
     #[error("start pose: {0}")]
     Start(#[from] twolink_kin::Error),
@@ -69,7 +63,6 @@ impl Error {
     pub fn field(&self) -> Option<&str> {
         match self {
             Error::Param(p) => Some(p.field()),
-            Error::Invalid { field, .. } => Some(field),
             _ => None,
         }
     }

@@ -40,6 +40,7 @@ use nalgebra::{Matrix4, Vector4};
 use twolink_kin::{Arm, JointPos, Vector2};
 
 use crate::{Error, Result};
+use twolink_kin::param::ParamError;
 
 /// σ of the Gaussian smoothing of the measured angles, seconds.
 pub const SMOOTHING_S: f64 = 0.05;
@@ -146,10 +147,10 @@ fn convolve(x: &[f64], w: &[f64]) -> Vec<f64> {
 /// Fits the drive and friction of both joints of `arm` to `log` (see the module doc).
 ///
 /// # Errors
-/// [`Error::Invalid`] (field `log`) for columns of different lengths, fewer than 1 s of samples,
+/// [`ParamError::Invalid`] (field `log`) for columns of different lengths, fewer than 1 s of samples,
 /// a non-uniform or non-increasing time, non-finite values, or a joint that never moves.
 pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
-    let bad = |problem: String| Error::Invalid { field: "log".into(), problem };
+    let bad = |problem: String| Error::from(ParamError::Invalid { field: "log".into(), problem });
     let n = log.t_s.len();
     if [&log.q_meas_rad[0], &log.q_meas_rad[1], &log.command[0], &log.command[1]].iter().any(|c| c.len() != n)
     {

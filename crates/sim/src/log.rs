@@ -47,6 +47,7 @@ use twolink_kin::{Arm, JointPos, Point2};
 use crate::foxglove::{self as fx, PidState, TipState, about_z, point, timestamp};
 use crate::scene::{CSpaceImage, LogScene};
 use crate::{Error, Result, RunSample};
+use twolink_kin::param::ParamError;
 
 /// The compression of the log's chunks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -306,7 +307,7 @@ impl McapLog {
     ///
     /// # Errors
     /// [`Error::Io`] if the partial file cannot be created or written, [`Error::Log`] if the
-    /// SDK's writer fails, [`Error::Param`] for a zero rate in `opts`, [`Error::Invalid`] for
+    /// SDK's writer fails, [`Error::Param`] for a zero rate in `opts`, [`ParamError::Invalid`] for
     /// a C-space image whose bytes do not match its shape.
     pub fn create_with_scene(
         path: impl AsRef<Path>,
@@ -331,10 +332,10 @@ impl McapLog {
         if let Some(c) = &scene.cspace
             && c.free.len() != c.shape[0] * c.shape[1]
         {
-            return Err(Error::Invalid {
+            return Err(Error::from(ParamError::Invalid {
                 field: "scene.cspace.free".into(),
                 problem: format!("{} bytes for a {} × {} grid", c.free.len(), c.shape[0], c.shape[1]),
-            });
+            }));
         }
         let path = path.as_ref().to_path_buf();
         let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();

@@ -167,18 +167,18 @@ impl PlantParams {
     /// command itself (1), and the field cannot apply.
     ///
     /// # Errors
-    /// [`Error::Invalid`] naming `control.output_to_torque_nm` when it is given for a plant with
+    /// [`ParamError::Invalid`] naming `control.output_to_torque_nm` when it is given for a plant with
     /// a drive.
     pub fn command_per_output(&self, output_to_torque_nm: Option<[f64; 2]>) -> Result<[f64; 2]> {
         match (self.drive.is_some(), output_to_torque_nm) {
             (false, k) => Ok(k.unwrap_or([1.0; 2])),
             (true, None) => Ok([1.0; 2]),
-            (true, Some(_)) => Err(Error::Invalid {
+            (true, Some(_)) => Err(Error::from(ParamError::Invalid {
                 field: "control.output_to_torque_nm".into(),
                 problem: "cannot apply: the plant's drive converts the controller output (drive \
                           units) into torque; remove it, or use a plant without [plant.drive]"
                     .into(),
-            }),
+            })),
         }
     }
 
@@ -186,7 +186,7 @@ impl PlantParams {
     /// (`plant.friction.coulomb_nm[1]`).
     ///
     /// # Errors
-    /// [`Error::Param`] or [`Error::Invalid`] naming the field.
+    /// [`Error::Param`] or [`ParamError::Invalid`] naming the field.
     pub fn validate(&self) -> Result<()> {
         positive("plant.step_s", self.step_s)?;
         if self.step_s > 0.1 {
@@ -211,13 +211,13 @@ impl PlantParams {
                 non_negative(format!("plant.friction.coulomb_nm[{j}]"), f.coulomb_nm[j])?;
                 non_negative(format!("plant.friction.breakaway_nm[{j}]"), f.breakaway_nm[j])?;
                 if f.breakaway_nm[j] < f.coulomb_nm[j] {
-                    return Err(Error::Invalid {
+                    return Err(Error::from(ParamError::Invalid {
                         field: format!("plant.friction.breakaway_nm[{j}]"),
                         problem: format!(
                             "the breakaway torque {} N·m must be at least the Coulomb torque {} N·m",
                             f.breakaway_nm[j], f.coulomb_nm[j]
                         ),
-                    });
+                    }));
                 }
             }
             non_negative("plant.friction.stick_velocity_rad_s", f.stick_velocity_rad_s)?;

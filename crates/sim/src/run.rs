@@ -14,7 +14,7 @@ use twolink_ctrl::{Controller, MAX_SAMPLES, Sample, Trajectory};
 use twolink_kin::{Arm, JointPos};
 
 use crate::{Error, McapLog, Plant, PlantModel, PlantParams, Result, Run, RunSample};
-use twolink_kin::param::{finite, positive};
+use twolink_kin::param::{ParamError, finite, positive};
 
 /// What the closed loop follows.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,7 +95,7 @@ impl Default for RunOptions {
 ///
 /// # Errors
 /// [`Error::Param`] for a bad duration or output gain,
-/// [`Error::Invalid`] for a run of [`MAX_SAMPLES`] steps or more (10⁷: 2.8 h at 1 kHz), the plant's
+/// [`ParamError::Invalid`] for a run of [`MAX_SAMPLES`] steps or more (10⁷: 2.8 h at 1 kHz), the plant's
 /// errors ([`Plant::new`]), a controller's ([`Error::Control`] with the joint and the field),
 /// [`Error::Diverged`], or the log's.
 pub fn run(
@@ -132,13 +132,13 @@ pub(crate) fn run_while(
     let dt = plant.params().step_s;
     let steps = (opts.duration_s / dt).round();
     if steps >= MAX_SAMPLES {
-        return Err(Error::Invalid {
+        return Err(Error::from(ParamError::Invalid {
             field: "run.duration_s".into(),
             problem: format!(
                 "{} s at plant.step_s = {dt} s would take {steps:e} steps, more than {MAX_SAMPLES:e}",
                 opts.duration_s
             ),
-        });
+        }));
     }
     for (j, c) in joints.iter().enumerate() {
         if let JointControl::Pid(p) = c {

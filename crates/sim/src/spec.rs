@@ -40,6 +40,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::{Drive, Encoder, Error, Friction, Noise, PlantParams, Result};
+use twolink_kin::param::ParamError;
 
 /// The plant presets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -184,12 +185,12 @@ fn resolve<T: Copy>(
 ) -> Result<Option<T>> {
     let on = enabled.unwrap_or(preset.is_some());
     if !on && has_overrides {
-        return Err(Error::Invalid {
+        return Err(Error::from(ParamError::Invalid {
             field: format!("plant.{table}"),
             problem: format!(
                 "values are given but the {table} is off (add `enabled = true`, or remove them)"
             ),
-        });
+        }));
     }
     Ok(on.then(|| preset.unwrap_or(lab)))
 }
@@ -198,7 +199,7 @@ impl PlantSpec {
     /// The plant parameters: the preset with the overrides applied, validated.
     ///
     /// # Errors
-    /// [`Error::Invalid`] for overrides of an imperfection that is off, and
+    /// [`ParamError::Invalid`] for overrides of an imperfection that is off, and
     /// [`PlantParams::validate`]'s errors (fields named `plant.<table>.<field>[joint]`).
     pub fn build(&self) -> Result<PlantParams> {
         let mut p = match self.preset {

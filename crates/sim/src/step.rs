@@ -7,6 +7,7 @@ use twolink_kin::{Arm, JointPos};
 
 use crate::run::run_while;
 use crate::{Error, JointControl, PlantParams, Reference, Result, Run, RunOptions, RunSample};
+use twolink_kin::param::ParamError;
 
 /// What the other joint does during a step test.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -33,7 +34,7 @@ pub enum Other {
 /// ```
 ///
 /// # Errors
-/// [`Error::Invalid`] for a joint other than 0 or 1 or a non-finite target, and [`run`]'s errors.
+/// [`ParamError::Invalid`] for a joint other than 0 or 1 or a non-finite target, and [`run`]'s errors.
 pub fn step_test(
     arm: &Arm,
     plant: &PlantParams,
@@ -62,10 +63,10 @@ pub(crate) fn step_test_while(
     go_on: impl FnMut(&RunSample) -> bool,
 ) -> Result<Run> {
     if joint > 1 {
-        return Err(Error::Invalid {
+        return Err(Error::from(ParamError::Invalid {
             field: "joint".into(),
             problem: format!("{} is not a joint (1 or 2)", joint + 1),
-        });
+        }));
     }
     twolink_kin::param::finite("target_rad", target_rad)?;
     let mut to = JointPos::ZERO;
