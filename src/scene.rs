@@ -202,7 +202,7 @@ impl Scene {
         let search = spec.search.params().map_err(|e| prm_error(&source, &e))?;
         let control = spec.control.params().map_err(|e| ctrl_error(&source, &e))?;
         let torque_per_unit = spec.control.output_to_torque_nm().map_err(|e| ctrl_error(&source, &e))?;
-        let plant = spec.plant.build().map_err(|e| sim_error(&source, &e))?;
+        let plant = spec.plant.params().map_err(|e| sim_error(&source, &e))?;
         fill_smooth_limits(&mut spec.trajectory, &arm, &plant);
         spec.trajectory.validate().map_err(|e| ctrl_error(&source, &e))?;
         if spec.control.sample_time_s != plant.step_s {

@@ -129,13 +129,58 @@ impl JointLimits {
     }
 }
 
-/// Everything that defines an arm, unvalidated. Turn it into an [`Arm`] with [`Arm::new`].
+/// Everything that defines an arm, unvalidated. Turn it into an [`Arm`] with [`Arm::new`]
+/// (which runs [`ArmParams::validate`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArmParams {
     /// Link 1 and link 2.
     pub links: [Link; 2],
     /// Joint limits, radians.
     pub limits: JointLimits,
+}
+
+impl ArmParams {
+    /// Checks the numbers as [`Arm::new`] does (it calls this): every number finite; lengths,
+    /// widths, heights and densities positive; overhangs zero or positive; for each joint
+    /// `-π < lo < hi ≤ π`.
+    ///
+    /// # Errors
+    /// As [`Arm::new`].
+    pub fn validate(&self) -> Result<()> {
+        for (i, l) in self.links.iter().enumerate() {
+            positive(format!("link_lengths_m[{i}]"), l.length_m)?;
+            positive(format!("link_widths_m[{i}]"), l.width_m)?;
+            non_negative(format!("link_overhangs_m[{i}]"), l.overhang_m)?;
+            positive(format!("link_heights_m[{i}]"), l.height_m)?;
+            positive(format!("link_densities_kg_m3[{i}]"), l.density_kg_m3)?;
+        }
+        for joint in 0..2 {
+            let [lo, hi] = self.limits.joint(joint);
+            let field = |side| format!("joint_limits_deg[{joint}][{side}]");
+            finite(field(0), lo)?;
+            finite(field(1), hi)?;
+            // Checked in degrees, with a hair of slack, so that 180° survives the conversion.
+            let in_range = |v: f64| v.to_degrees() > -180.0 + 1e-9 && v.to_degrees() <= 180.0 + 1e-9;
+            for (side, v) in [(0, lo), (1, hi)] {
+                if !in_range(v) {
+                    return Err(ParamError::OutOfRange {
+                        field: field(side),
+                        value: v.to_degrees(),
+                        expected: "must lie in (-180°, 180°]",
+                    }
+                    .into());
+                }
+            }
+            if lo >= hi {
+                return Err(Error::LimitsNotOrdered {
+                    joint,
+                    lo_deg: lo.to_degrees(),
+                    hi_deg: hi.to_degrees(),
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The two parameter sets of SPEC §1.
@@ -209,38 +254,7 @@ impl Arm {
     /// assert_eq!(err.to_string(), "link_lengths_m[1] = -0.4 is out of range: must be positive");
     /// ```
     pub fn new(params: ArmParams) -> Result<Arm> {
-        for (i, l) in params.links.iter().enumerate() {
-            positive(format!("link_lengths_m[{i}]"), l.length_m)?;
-            positive(format!("link_widths_m[{i}]"), l.width_m)?;
-            non_negative(format!("link_overhangs_m[{i}]"), l.overhang_m)?;
-            positive(format!("link_heights_m[{i}]"), l.height_m)?;
-            positive(format!("link_densities_kg_m3[{i}]"), l.density_kg_m3)?;
-        }
-        for joint in 0..2 {
-            let [lo, hi] = params.limits.joint(joint);
-            let field = |side| format!("joint_limits_deg[{joint}][{side}]");
-            finite(field(0), lo)?;
-            finite(field(1), hi)?;
-            // Checked in degrees, with a hair of slack, so that 180° survives the conversion.
-            let in_range = |v: f64| v.to_degrees() > -180.0 + 1e-9 && v.to_degrees() <= 180.0 + 1e-9;
-            for (side, v) in [(0, lo), (1, hi)] {
-                if !in_range(v) {
-                    return Err(ParamError::OutOfRange {
-                        field: field(side),
-                        value: v.to_degrees(),
-                        expected: "must lie in (-180°, 180°]",
-                    }
-                    .into());
-                }
-            }
-            if lo >= hi {
-                return Err(Error::LimitsNotOrdered {
-                    joint,
-                    lo_deg: lo.to_degrees(),
-                    hi_deg: hi.to_degrees(),
-                });
-            }
-        }
+        params.validate()?;
         let mass = [params.links[0].mass(), params.links[1].mass()];
         let a1 = params.links[0].length_m;
         let [m1, m2] = [mass[0].mass_kg, mass[1].mass_kg];
@@ -375,8 +389,19 @@ pub struct ArmSpec {
 }
 
 impl ArmSpec {
-    /// The preset's parameters with the overrides applied (not yet validated).
-    pub fn params(&self) -> ArmParams {
+    /// The validated parameters: the preset's with the overrides applied, checked as
+    /// [`Arm::new`] checks them (the verb every scene table turns into its parameters with).
+    ///
+    /// # Errors
+    /// As [`Arm::new`].
+    pub fn params(&self) -> Result<ArmParams> {
+        let p = self.overridden();
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The preset's parameters with the overrides applied, not yet validated.
+    fn overridden(&self) -> ArmParams {
         let mut p = self.preset.params();
         for i in 0..2 {
             let l = &mut p.links[i];
@@ -408,7 +433,7 @@ impl ArmSpec {
     /// # Errors
     /// As [`Arm::new`].
     pub fn build(&self) -> Result<Arm> {
-        Arm::new(self.params())
+        Arm::new(self.overridden())
     }
 
     /// The spec that writes out every field of `arm` explicitly (for `plan --example`).

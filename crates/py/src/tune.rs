@@ -33,7 +33,7 @@ fn plant_arg(ob: &Bound<'_, PyAny>) -> PyResult<PlantParams> {
     } else {
         return Err(convert::type_error("plant", "\"ideal\", \"lab\" or a [plant] dict", ob));
     };
-    spec.build().map_err(|e| Error::Sim(e).into())
+    spec.params().map_err(|e| Error::Sim(e).into())
 }
 
 /// A preset name, a `[control]` dict or the path of a `control.toml` → both joints' parameters.

@@ -140,12 +140,12 @@ pub struct NoiseSpec {
 ///     [friction]
 ///     enabled = false
 /// "#).unwrap();
-/// let p = spec.build().unwrap();
+/// let p = spec.params().unwrap();
 /// assert!(p.friction.is_none() && p.drive.is_some());
 /// assert_eq!(p.noise.unwrap().seed, 7);
 ///
 /// let bad: PlantSpec = toml::from_str("[drive]\ncommand_limit = -1.0\nenabled = true").unwrap();
-/// assert_eq!(bad.build().unwrap_err().to_string(), "plant.drive.command_limit = -1 is out of range: must be positive");
+/// assert_eq!(bad.params().unwrap_err().to_string(), "plant.drive.command_limit = -1 is out of range: must be positive");
 /// assert!(toml::from_str::<PlantSpec>("substep = 4").is_err());
 /// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -201,7 +201,7 @@ impl PlantSpec {
     /// # Errors
     /// [`ParamError::Invalid`] for overrides of an imperfection that is off, and
     /// [`PlantParams::validate`]'s errors (fields named `plant.<table>.<field>[joint]`).
-    pub fn build(&self) -> Result<PlantParams> {
+    pub fn params(&self) -> Result<PlantParams> {
         let mut p = match self.preset {
             PlantPreset::Ideal => PlantParams::ideal(),
             PlantPreset::Lab => PlantParams::lab(),

@@ -8,9 +8,9 @@ fn parse(s: &str) -> PlantSpec {
 
 #[test]
 fn presets_and_defaults() {
-    assert_eq!(parse("").build().unwrap(), PlantParams::ideal());
-    assert_eq!(parse("preset = \"lab\"").build().unwrap(), PlantParams::lab());
-    assert_eq!(parse("preset = \"real\"").build().unwrap(), PlantParams::lab());
+    assert_eq!(parse("").params().unwrap(), PlantParams::ideal());
+    assert_eq!(parse("preset = \"lab\"").params().unwrap(), PlantParams::lab());
+    assert_eq!(parse("preset = \"real\"").params().unwrap(), PlantParams::lab());
 }
 
 #[test]
@@ -28,7 +28,7 @@ fn overrides_apply_per_imperfection() {
         amps_per_volt = [1.0, 2.0]
         "#,
     )
-    .build()
+    .params()
     .unwrap();
     assert_eq!((p.step_s, p.substeps), (0.0005, 8));
     assert_eq!(p.encoder, Some(Encoder { counts_per_rev: [4096, 22800] }));
@@ -59,7 +59,7 @@ fn errors_name_the_field() {
         ),
     ];
     for (text, message) in cases {
-        assert_eq!(parse(text).build().unwrap_err().to_string(), message, "{text}");
+        assert_eq!(parse(text).params().unwrap_err().to_string(), message, "{text}");
     }
     for unknown in ["substep = 4", "[friction]\ncoulomb = 1.0", "preset = \"simscape\""] {
         let e = toml::from_str::<PlantSpec>(unknown).unwrap_err().to_string();
