@@ -40,16 +40,9 @@ impl ConvexPolygon {
         self.vertices.iter().zip(&self.normals).all(|(v, n)| (p - v).dot(n) <= 0.0)
     }
 
-    /// Distance from `p` to the polygon (0 inside), metres.
+    /// Distance from `p` to the polygon (0 inside), metres ([`point_convex_distance`]).
     pub fn distance_to_point(&self, p: Point2) -> f64 {
-        if self.contains(p) {
-            return 0.0;
-        }
-        let n = self.vertices.len();
-        (0..n)
-            .map(|k| segment_distance_sq(p, self.vertices[k], self.vertices[(k + 1) % n]))
-            .fold(f64::INFINITY, f64::min)
-            .sqrt()
+        point_convex_distance(p, &self.vertices, &self.normals)
     }
 
     /// Centre and radius of a circle containing the polygon (centroid of the vertices and the
@@ -87,6 +80,28 @@ pub(crate) fn segment_distance_sq(p: Point2, a: Point2, b: Point2) -> f64 {
     let len_sq = ab.norm_squared();
     let t = if len_sq > 0.0 { (ap.dot(&ab) / len_sq).clamp(0.0, 1.0) } else { 0.0 };
     (ap - ab * t).norm_squared()
+}
+
+/// Distance from `p` to a closed convex shape, metres: the one point-to-convex distance of the
+/// crate. `verts` are counter-clockwise (points, or position vectors from the origin of `p`'s
+/// frame), `normals` the outward normals of the edges from vertex k to k + 1. Three or more
+/// vertices are a polygon (0 inside or on the boundary), two a segment, one a point; otherwise
+/// the smallest distance to an edge.
+pub(crate) fn point_convex_distance<V: Copy + Into<Point2>>(
+    p: Point2,
+    verts: &[V],
+    normals: &[Vector2],
+) -> f64 {
+    let n = verts.len();
+    let v = |k: usize| -> Point2 { verts[k].into() };
+    if n >= 3 && (0..n).all(|k| (p - v(k)).dot(&normals[k]) <= 0.0) {
+        return 0.0;
+    }
+    if n == 1 {
+        return (p - v(0)).norm();
+    }
+    let edges = if n == 2 { 1 } else { n };
+    (0..edges).map(|k| segment_distance_sq(p, v(k), v((k + 1) % n))).fold(f64::INFINITY, f64::min).sqrt()
 }
 
 /// True when the closed convex polygons `a` and `b` (counter-clockwise vertex lists) share a

@@ -23,7 +23,7 @@ use std::f64::consts::{PI, TAU};
 
 use twolink_kin::{LinkBody, Point2, Vector2};
 
-use crate::geom::{ConvexPolygon, convex_intersect, segment_distance_sq};
+use crate::geom::{ConvexPolygon, convex_intersect, point_convex_distance};
 use crate::spec::BodyShape;
 
 /// A closed arc of directions `[start, end]`, radians, `end − start ∈ [0, 2π]`.
@@ -160,7 +160,7 @@ impl Sweeper {
             flip_from(&mut union, start, rel.y.atan2(rel.x));
         }
         // (b) vertices of the body against P grown by m (in the world the body's vertices orbit)
-        let d_min = polygon_distance_to_origin(&self.rel, normals);
+        let d_min = point_convex_distance(Point2::origin(), &self.rel, normals);
         for v in &body.verts {
             let dv = v.norm();
             if dv + m < d_min || dv > d_max + m {
@@ -226,36 +226,6 @@ fn flip_from(out: &mut [Arc], start: usize, alpha: f64) {
     for a in &mut out[start..] {
         *a = (alpha - a.1, alpha - a.0);
     }
-}
-
-/// Distance from the origin to a convex polygon (0 inside).
-fn polygon_distance_to_origin(verts: &[Vector2], normals: &[Vector2]) -> f64 {
-    let n = verts.len();
-    if verts.iter().zip(normals).all(|(v, nn)| -v.dot(nn) <= 0.0) {
-        return 0.0;
-    }
-    let o = Point2::origin();
-    (0..n)
-        .map(|k| segment_distance_sq(o, Point2::from(verts[k]), Point2::from(verts[(k + 1) % n])))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt()
-}
-
-/// Distance from `p` to a convex polygon, segment (2 vertices) or point (1 vertex).
-fn distance_to_shape(p: Vector2, verts: &[Vector2], normals: &[Vector2]) -> f64 {
-    let n = verts.len();
-    if n >= 3 && verts.iter().zip(normals).all(|(v, nn)| (p - v).dot(nn) <= 0.0) {
-        return 0.0;
-    }
-    let pp = Point2::from(p);
-    if n == 1 {
-        return (p - verts[0]).norm();
-    }
-    let edges = if n == 2 { 1 } else { n };
-    (0..edges)
-        .map(|k| segment_distance_sq(pp, Point2::from(verts[k]), Point2::from(verts[(k + 1) % n])))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt()
 }
 
 /// Appends the closed arcs of φ at which the point `d·(cos φ, sin φ)` lies within `rho` of the
@@ -330,7 +300,7 @@ pub(crate) fn orbit_arcs(
     }
     let inside = |phi: f64| {
         let (s, c) = phi.sin_cos();
-        distance_to_shape(Vector2::new(d * c, d * s), verts, normals) <= rho
+        point_convex_distance(Point2::new(d * c, d * s), verts, normals) <= rho
     };
     if xs.is_empty() {
         if inside(0.0) {
@@ -455,7 +425,7 @@ mod tests {
                 for k in 0..3600 {
                     let phi = -PI + (k as f64 + 0.37) * TAU / 3600.0;
                     let p = Vector2::new(d * phi.cos(), d * phi.sin());
-                    let truth = distance_to_shape(p, v, n) <= rho;
+                    let truth = point_convex_distance(Point2::from(p), v, n) <= rho;
                     assert_eq!(in_arcs(&arcs, phi), truth, "d {d} rho {rho} phi {phi}");
                 }
             }
