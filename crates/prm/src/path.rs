@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 use twolink_cspace::{CSpace, CollisionMode, Contact, SegmentContact};
-use twolink_kin::{Arm, JointMetric, JointPos};
+use twolink_kin::{Arm, JointMetric, JointPos, Point2};
 
 use crate::nopath::{End, NoPath};
 use crate::spec::Cost;
@@ -240,6 +240,36 @@ impl SegmentCost<'_> {
             }
         }
         self.of(a, b) <= limit
+    }
+}
+
+/// The heuristic of the searches: a lower bound of the cost from a configuration to the goal
+/// that never overestimates it (so A* stays optimal), the one home of the rule: the metric
+/// distance for the `joint` cost, the straight-line distance between the two tips for `tip`
+/// (the tip path can be no shorter). The roadmap's A* and random walk use it; the grid planner
+/// sharpens the `joint` case with its octile distance.
+#[derive(Clone, Copy)]
+pub(crate) struct CostToGo<'a> {
+    cost: Cost,
+    metric: JointMetric,
+    arm: &'a Arm,
+    goal: JointPos,
+    goal_tip: Point2,
+}
+
+impl<'a> CostToGo<'a> {
+    /// The bound to `goal` by `cost`.
+    pub(crate) fn new(cost: Cost, metric: &JointMetric, arm: &'a Arm, goal: JointPos) -> Self {
+        CostToGo { cost, metric: *metric, arm, goal, goal_tip: arm.tip(goal) }
+    }
+
+    /// The bound from `q`.
+    #[inline]
+    pub(crate) fn at(&self, q: JointPos) -> f64 {
+        match self.cost {
+            Cost::Joint => self.metric.distance(q, self.goal),
+            Cost::Tip => (self.arm.tip(q) - self.goal_tip).norm(),
+        }
     }
 }
 

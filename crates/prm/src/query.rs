@@ -23,7 +23,8 @@ use crate::direct::{DirectParams, plan_direct};
 use crate::grid::{finish, grid_route, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
 use crate::path::{
-    COINCIDE_RAD, PathPlan, Source, check_config, grid_certifies, path_cost, segment_cost, segment_ok,
+    COINCIDE_RAD, CostToGo, PathPlan, Source, check_config, grid_certifies, path_cost, segment_cost,
+    segment_ok,
 };
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
@@ -255,9 +256,7 @@ impl Roadmap {
     }
 
     fn astar(&self, g: &Attached<'_>, arm: &Arm, cost: Cost) -> Option<(Vec<usize>, f64)> {
-        let metric = *self.metric();
-        let goal_q = g.goal_q;
-        let goal_tip = arm.tip(goal_q);
+        let to_go = CostToGo::new(cost, self.metric(), arm, g.goal_q);
         let successors = |u: usize, out: &mut Vec<(usize, f64)>| {
             let pu = g.pos(u);
             g.for_each_edge(u, |v, len| {
@@ -268,10 +267,7 @@ impl Roadmap {
                 out.push((v, c));
             });
         };
-        let heuristic = |v: usize| match cost {
-            Cost::Joint => metric.distance(g.pos(v), goal_q),
-            Cost::Tip => (arm.tip(g.pos(v)) - goal_tip).norm(),
-        };
+        let heuristic = |v: usize| to_go.at(g.pos(v));
         astar(g.len(), &[(g.start, 0.0)], successors, heuristic, g.goal)
     }
 
@@ -283,13 +279,9 @@ impl Roadmap {
         rng: &mut R,
     ) -> Option<Vec<usize>> {
         let metric = *self.metric();
-        let goal_q = g.goal_q;
-        let goal_tip = arm.tip(goal_q);
+        let to_go = CostToGo::new(params.cost, &metric, arm, g.goal_q);
         let neighbors = |u: usize, out: &mut Vec<usize>| g.for_each_edge(u, |v, _| out.push(v));
-        let h = |v: usize| match params.cost {
-            Cost::Joint => metric.distance(g.pos(v), goal_q),
-            Cost::Tip => (arm.tip(g.pos(v)) - goal_tip).norm(),
-        };
+        let h = |v: usize| to_go.at(g.pos(v));
         let cost = |p: &[usize]| {
             let q: Vec<JointPos> = p.iter().map(|&u| g.pos(u)).collect();
             path_cost(params.cost, &metric, arm, &q)
