@@ -69,10 +69,6 @@ pub struct Query {
     pub goal: Goal,
 }
 
-fn fmt_deg(q: [f64; 2]) -> String {
-    format!("({:.2}°, {:.2}°)", q[0].to_degrees(), q[1].to_degrees())
-}
-
 /// A problem with one field of a query: the field (relative to `queries[k]`) and the message.
 pub(crate) type FieldError = (String, String);
 
@@ -170,5 +166,5 @@ impl Query {
 
 #[doc(hidden)]
 pub fn describe_config(q: JointPos) -> String {
-    fmt_deg(q.to_array())
+    q.fmt_deg()
 }

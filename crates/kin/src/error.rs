@@ -70,11 +70,7 @@ pub enum Error {
 }
 
 fn fmt_solutions(solutions: &[JointPos]) -> String {
-    solutions
-        .iter()
-        .map(|q| format!("({:.2}°, {:.2}°)", q.q1.to_degrees(), q.q2.to_degrees()))
-        .collect::<Vec<_>>()
-        .join(" and ")
+    solutions.iter().map(|q| q.fmt_deg()).collect::<Vec<_>>().join(" and ")
 }
 
 impl Error {

@@ -42,6 +42,16 @@ impl JointPos {
         [self.q1.to_degrees(), self.q2.to_degrees()]
     }
 
+    /// The configuration as messages print it: `(12.34°, -5.00°)`, degrees to two decimals.
+    ///
+    /// ```
+    /// assert_eq!(twolink_kin::JointPos::from_degrees(90.0, -5.0).fmt_deg(), "(90.00°, -5.00°)");
+    /// ```
+    pub fn fmt_deg(self) -> String {
+        let [q1, q2] = self.to_degrees();
+        format!("({q1:.2}°, {q2:.2}°)")
+    }
+
     /// `[q1, q2]` in radians.
     pub const fn to_array(self) -> [f64; 2] {
         [self.q1, self.q2]

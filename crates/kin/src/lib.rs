@@ -63,3 +63,15 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
     if w <= -PI { w + TAU } else { w }
 }
+
+/// An angle in radians as messages and titles print it: degrees rounded to 10⁻⁶, in the shortest
+/// form (`1`, `0.5`, `0.333333`), so that a resolution of 1° does not read `0.9999999999999999`.
+///
+/// ```
+/// assert_eq!(twolink_kin::fmt_deg(1f64.to_radians()), "1");
+/// assert_eq!(twolink_kin::fmt_deg(std::f64::consts::PI / 540.0), "0.333333");
+/// ```
+pub fn fmt_deg(rad: f64) -> String {
+    let d = rad.to_degrees();
+    format!("{}", (d * 1e6).round() / 1e6)
+}

@@ -68,8 +68,8 @@ impl SceneKey {
         Some(if (self.resolution_rad - here.resolution_rad).abs() > 1e-12 {
             format!(
                 "resolution {}° {theirs}, {}° here",
-                fmt_deg(self.resolution_rad),
-                fmt_deg(here.resolution_rad)
+                twolink_kin::fmt_deg(self.resolution_rad),
+                twolink_kin::fmt_deg(here.resolution_rad)
             )
         } else if self.shape != here.shape {
             format!("joint limits give {:?} cells {theirs}, {:?} here", self.shape, here.shape)
@@ -80,12 +80,6 @@ impl SceneKey {
             )
         })
     }
-}
-
-fn fmt_deg(rad: f64) -> String {
-    let d = rad.to_degrees();
-    let r = (d * 1e6).round() / 1e6;
-    format!("{r}")
 }
 
 /// A probabilistic roadmap on a C-space grid: nodes at free cell centres, edges that the
