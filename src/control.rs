@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use twolink_ctrl::{AntiWindup, ControlSpec, GainPreset, PidParams};
 use twolink_kin::Arm;
-use twolink_sim::{Drive, IdentLog, Identified, Other, PlantParams, TuneSpec, Tuned};
+use twolink_sim::{Drive, IdentLog, Identified, Other, TuneSpec, Tuned};
 
 use crate::figures::{self, Line, Panel, Panels, thin};
 use crate::output::Staging;
@@ -374,7 +374,11 @@ fn step_figure(
     };
     let (c_t, c_b) = (plotters::style::RGBColor(31, 119, 180), plotters::style::RGBColor(214, 39, 40));
     Ok(Panels {
-        title: format!("Joint {}: step 0 → {target:.4} rad on the {} plant", j + 1, plant_name(&scene.plant)),
+        title: format!(
+            "Joint {}: step 0 → {target:.4} rad on the {} plant",
+            j + 1,
+            twolink_kin::name::serde_name(&scene.spec.plant.preset)
+        ),
         panels: vec![
             Panel {
                 title: "measured angle".into(),
@@ -395,10 +399,6 @@ fn step_figure(
         width: 1000,
         panel_height: 300,
     })
-}
-
-fn plant_name(p: &PlantParams) -> &'static str {
-    if p.drive.is_some() || p.friction.is_some() { "lab" } else { "ideal" }
 }
 
 /// A gains argument of `step_test`: a preset name, or the path of a `control.toml`.

@@ -198,13 +198,9 @@ pub enum CollisionMode {
 }
 
 impl CollisionMode {
-    /// The scene-file spelling.
+    /// The scene-file spelling (its serde name, [`twolink_kin::name::serde_name`]).
     pub fn as_str(self) -> &'static str {
-        match self {
-            CollisionMode::FullLink => "full-link",
-            CollisionMode::Tip => "tip",
-            CollisionMode::TipIk => "tip-ik",
-        }
+        twolink_kin::name::serde_name(&self)
     }
 }
 
@@ -222,12 +218,9 @@ pub enum BodyShape {
 }
 
 impl BodyShape {
-    /// The scene-file spelling.
+    /// The scene-file spelling (its serde name, [`twolink_kin::name::serde_name`]).
     pub fn as_str(self) -> &'static str {
-        match self {
-            BodyShape::Brick => "brick",
-            BodyShape::Capsule => "capsule",
-        }
+        twolink_kin::name::serde_name(&self)
     }
 }
 
@@ -267,7 +260,7 @@ impl Default for CSpaceSpec {
             collision: CollisionMode::default(),
             margin_m: 0.0,
             certified: default_certified(),
-            link_body: BodyShape::Brick,
+            link_body: BodyShape::default(),
         }
     }
 }
@@ -292,14 +285,17 @@ pub struct CSpaceParams {
 }
 
 impl Default for CSpaceParams {
+    /// [`CSpaceSpec::default`]'s values (the one home of the `[cspace]` defaults), and the
+    /// thesis' 0.5 cm workspace cell.
     fn default() -> Self {
+        let s = CSpaceSpec::default();
         Self {
-            resolution_rad: 1f64.to_radians(),
-            collision: CollisionMode::FullLink,
-            margin_m: 0.0,
-            certified: true,
+            resolution_rad: s.resolution_deg.to_radians(),
+            collision: s.collision,
+            margin_m: s.margin_m,
+            certified: s.certified,
             workspace_cell_m: crate::workspace::THESIS_CELL_M,
-            link_body: BodyShape::Brick,
+            link_body: s.link_body,
         }
     }
 }

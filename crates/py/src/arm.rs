@@ -9,6 +9,7 @@ use crate::convert::{
     self, Pairs, array_matrix, array_pair, array_pairs, joint, pair, pairs, pairs_out, point,
 };
 use crate::entry::guard;
+use twolink_kin::name::serde_name;
 
 /// A validated two-link arm.
 #[pyclass(frozen, module = "twolink", eq)]
@@ -208,7 +209,7 @@ impl Arm {
         let preset = [Preset::Sim, Preset::Lab]
             .into_iter()
             .find(|p| KinArm::preset(*p) == self.inner)
-            .map(|p| format!("{}, ", convert::name_of(&p)))
+            .map(|p| format!("{}, ", serde_name(&p)))
             .unwrap_or_default();
         format!(
             "Arm({preset}link_lengths_m=[{}, {}], link_widths_m=[{}, {}], link_overhangs_m=[{}, {}])",

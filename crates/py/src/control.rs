@@ -9,6 +9,7 @@ use twolink_ctrl::{GainPreset, Pid as CtrlPid, PidOutput, PidParams, PidState, S
 use crate::convert::{self, count, py_dict, real, real_or_inf, vector};
 use crate::entry::guard;
 use crate::errors::Error;
+use twolink_kin::name::serde_name;
 
 /// One joint's discrete 2-DOF PID controller at a fixed sample time. It has state (integrator,
 /// derivative filter): `step` advances it.
@@ -183,9 +184,9 @@ impl Pid {
         ] {
             d.set_item(name, v)?;
         }
-        d.set_item("anti_windup", convert::name_of(&k.anti_windup))?;
-        d.set_item("integrator_method", convert::name_of(&k.integrator_method))?;
-        d.set_item("filter_method", convert::name_of(&k.filter_method))?;
+        d.set_item("anti_windup", serde_name(&k.anti_windup))?;
+        d.set_item("integrator_method", serde_name(&k.integrator_method))?;
+        d.set_item("filter_method", serde_name(&k.filter_method))?;
         Ok(d)
     }
 

@@ -12,6 +12,7 @@ use crate::arm::Arm;
 use crate::convert::{self, array_joints, array_pair, joint, pair, pair_list, py_dict, real};
 use crate::entry::{enter, guard};
 use crate::roadmap::Path;
+use twolink_kin::name::serde_name;
 
 /// A timed joint reference through waypoints.
 #[pyclass(frozen, module = "twolink")]
@@ -174,14 +175,14 @@ impl Trajectory {
 
     /// `"linear"` or `"quintic"`.
     #[getter]
-    fn profile(&self) -> String {
-        convert::name_of(&self.inner.profile())
+    fn profile(&self) -> &'static str {
+        serde_name(&self.inner.profile())
     }
 
     /// `"thesis"`, `"equal"`, `"distance"` or `"limits"`.
     #[getter]
-    fn timing(&self) -> String {
-        convert::name_of(&self.inner.timing())
+    fn timing(&self) -> &'static str {
+        serde_name(&self.inner.timing())
     }
 
     fn __repr__(&self) -> String {
