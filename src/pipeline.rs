@@ -263,7 +263,7 @@ pub(crate) fn answer_all(
     progress: &mut dyn Progress,
 ) -> Vec<(QuerySummary, Answer)> {
     progress.start("queries", Some(scene.queries.len() as u64));
-    let mut rng = query_rng(&scene.spec.roadmap);
+    let mut rng = scene.spec.roadmap.query_rng();
     let mut answers = Vec::with_capacity(scene.queries.len());
     for (k, q) in scene.queries.iter().enumerate() {
         let t = Instant::now();
@@ -371,14 +371,6 @@ pub fn build_roadmap(scene: &Scene, cspace: &CSpace, file: Option<&Path>) -> Res
             .and_then(|params| Roadmap::build(cspace, &params, &mut spec.rng()))
             .map_err(|error| Error::Planner { error }),
     }
-}
-
-/// The generator the queries draw from: the roadmap's seed on stream 1 (the build uses stream
-/// 0), so that a loaded roadmap answers exactly as the one built in the same run.
-fn query_rng(spec: &RoadmapSpec) -> ChaCha8Rng {
-    let mut rng = spec.rng();
-    rng.set_stream(1);
-    rng
 }
 
 /// The summary's roadmap statistics: prm's counts and the scene's parameters.
@@ -731,7 +723,7 @@ fn draw_figures(
         title: format!(
             "C-space ({}, {}°): {title}",
             scene.cspace.collision.as_str(),
-            cs_res_deg(&planned.cspace)
+            twolink_kin::fmt_deg(planned.cspace.resolution_rad())
         ),
     };
     figures::render(staging, "cspace", &cspace_figure, svg)?;
@@ -800,18 +792,13 @@ pub(crate) fn first_path_trajectory(scene: &Scene) -> Option<Trajectory> {
     let cspace = build_cspace(scene).ok()?;
     let mut roadmap =
         if uses_roadmap(&scene.search) { Some(build_roadmap(scene, &cspace, None).ok()?) } else { None };
-    let mut rng = query_rng(&scene.spec.roadmap);
+    let mut rng = scene.spec.roadmap.query_rng();
     let path = answer_query(scene, &cspace, roadmap.as_mut(), &mut rng, q).path.ok()?;
     time_path(scene, &cspace, 0, &path).ok().map(|(f, _)| f.trajectory)
 }
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
-}
-
-fn cs_res_deg(cs: &CSpace) -> String {
-    let d = cs.resolution_rad().to_degrees();
-    format!("{}", (d * 1e6).round() / 1e6)
 }
 
 /// The smallest clearance along a sampled motion and when it happened (`None` without workspace

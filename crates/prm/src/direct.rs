@@ -74,12 +74,15 @@ pub struct DirectParams {
 }
 
 impl Default for DirectParams {
+    /// The scene defaults: [`crate::RoadmapSpec`]'s seed, [`crate::SearchParams`]' cost and
+    /// shortcut, unit joint weights; 2000 samples.
     fn default() -> Self {
+        let search = crate::SearchParams::default();
         DirectParams {
-            seed: 1,
+            seed: crate::RoadmapSpec::default().seed,
             max_samples: 2000,
-            cost: Cost::Joint,
-            shortcut: true,
+            cost: search.cost,
+            shortcut: search.shortcut,
             metric: JointMetric::default(),
         }
     }

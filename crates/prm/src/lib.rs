@@ -74,5 +74,5 @@ pub use path::{PathPlan, Source};
 pub use roadmap::{Roadmap, RoadmapStats};
 pub use spec::{
     Connection, Cost, Fallback, MAX_NEIGHBORS, MAX_NODES, Method, RoadmapParams, RoadmapSpec, SearchParams,
-    SearchSpec,
+    SearchSpec, query_rng,
 };

@@ -1,6 +1,9 @@
 //! The scene-file tables `[roadmap]` ([`RoadmapSpec`]) and `[search]` ([`SearchSpec`]), and the
-//! validated parameters they turn into ([`RoadmapParams`], [`SearchParams`]). Unknown fields are
-//! rejected; validation errors name the field (`roadmap.neighbors = 0 must be at least 1`).
+//! validated parameters they turn into with `params()` ([`RoadmapParams`]; the `[search]` table
+//! maps 1:1, so [`SearchSpec`] is [`SearchParams`] itself). Each default is written once: in
+//! [`RoadmapSpec::default`] and [`SearchParams::default`]. Unknown fields are rejected;
+//! validation errors name the field (`roadmap.neighbors = 0 must be at least 1`). The generators
+//! of a build and of its queries are [`RoadmapSpec::rng`] and [`query_rng`].
 //!
 //! ```
 //! use twolink_prm::{Connection, Cost, Method, RoadmapSpec, SearchSpec};
@@ -19,6 +22,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 use twolink_kin::JointMetric;
+use twolink_kin::name::serde_name;
+use twolink_kin::param::ParamError;
 
 use crate::{Error, Result};
 
@@ -84,13 +89,15 @@ pub struct RoadmapSpec {
 }
 
 impl Default for RoadmapSpec {
+    /// The thesis' values: the one home of the roadmap defaults ([`RoadmapParams::default`],
+    /// the cold planner's seed and the Python binding read them from here).
     fn default() -> Self {
         RoadmapSpec {
             nodes: 1000,
             neighbors: 15,
             seed: 1,
             connection: Connection::Knn,
-            joint_weights: [1.0, 1.0],
+            joint_weights: JointMetric::default().weights(),
             max_draws: None,
         }
     }
@@ -114,22 +121,45 @@ impl RoadmapSpec {
         Ok(p)
     }
 
-    /// The seeded generator the roadmap is built with: `ChaCha8Rng::seed_from_u64(seed)`.
+    /// The seeded generator the roadmap is built with: `ChaCha8Rng::seed_from_u64(seed)`
+    /// (stream 0).
     pub fn rng(&self) -> ChaCha8Rng {
         ChaCha8Rng::seed_from_u64(self.seed)
     }
+
+    /// The generator the queries on this roadmap draw from: [`query_rng`] of the seed.
+    pub fn query_rng(&self) -> ChaCha8Rng {
+        query_rng(self.seed)
+    }
 }
 
+/// The generator of the queries of a roadmap built from `seed`: `seed` on stream 1, so that the
+/// queries never draw the numbers the build drew (stream 0, [`RoadmapSpec::rng`]). The `plan`
+/// pipeline and the Python binding both draw their queries from it.
+///
+/// ```
+/// use rand::RngExt;
+/// let (mut a, mut b) = (twolink_prm::query_rng(7), twolink_prm::query_rng(7));
+/// assert_eq!(a.random::<u64>(), b.random::<u64>());
+/// assert_eq!(a.get_stream(), 1);
+/// ```
+pub fn query_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1);
+    rng
+}
+
+/// kin's [`JointMetric::new`] (the one check of joint weights), its error named as the
+/// `[roadmap]` field: `roadmap.joint_weights[1] = -2 must be positive`.
 fn metric(weights: [f64; 2]) -> Result<JointMetric> {
-    JointMetric::new(weights).map_err(|_| {
-        let (i, w) = weights
-            .iter()
-            .copied()
-            .enumerate()
-            .find(|(_, w)| !(w.is_finite() && *w > 0.0))
-            .unwrap_or((0, weights[0]));
-        let problem = if w.is_finite() { "must be positive" } else { "must be a finite number" };
-        Error::param(format!("roadmap.joint_weights[{i}]"), w, problem)
+    JointMetric::new(weights).map_err(|e| match e {
+        twolink_kin::Error::Param(ParamError::NonFinite { field, value }) => {
+            Error::param(format!("roadmap.{field}"), value, "must be a finite number")
+        }
+        twolink_kin::Error::Param(ParamError::OutOfRange { field, value, expected }) => {
+            Error::param(format!("roadmap.{field}"), value, expected)
+        }
+        other => Error::Kin(other),
     })
 }
 
@@ -150,13 +180,15 @@ pub struct RoadmapParams {
 }
 
 impl Default for RoadmapParams {
+    /// [`RoadmapSpec::default`]'s values.
     fn default() -> Self {
+        let s = RoadmapSpec::default();
         RoadmapParams {
-            nodes: 1000,
-            neighbors: 15,
-            connection: Connection::Knn,
+            nodes: s.nodes,
+            neighbors: s.neighbors,
+            connection: s.connection,
             metric: JointMetric::default(),
-            max_draws: None,
+            max_draws: s.max_draws,
         }
     }
 }
@@ -217,14 +249,9 @@ pub enum Method {
 }
 
 impl Method {
-    /// The scene-file name.
+    /// The scene-file name (its serde spelling, [`serde_name`]).
     pub fn as_str(self) -> &'static str {
-        match self {
-            Method::Astar => "astar",
-            Method::RandomWalk => "random-walk",
-            Method::Grid => "grid",
-            Method::Direct => "direct",
-        }
+        serde_name(&self)
     }
 }
 
@@ -240,12 +267,9 @@ pub enum Cost {
 }
 
 impl Cost {
-    /// The scene-file name.
+    /// The scene-file name (its serde spelling, [`serde_name`]).
     pub fn as_str(self) -> &'static str {
-        match self {
-            Cost::Joint => "joint",
-            Cost::Tip => "tip",
-        }
+        serde_name(&self)
     }
 }
 
@@ -264,92 +288,41 @@ pub enum Fallback {
 }
 
 impl Fallback {
-    /// The scene-file name.
+    /// The scene-file name (its serde spelling, [`serde_name`]).
     pub fn as_str(self) -> &'static str {
-        match self {
-            Fallback::None => "none",
-            Fallback::Grid => "grid",
-        }
+        serde_name(&self)
     }
 }
 
-/// The `[search]` table of a scene file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The `[search]` table of a scene file, and the validated search parameters: one type, since
+/// every field maps 1:1 ([`SearchSpec`] is its scene-file name). Build with
+/// `..Default::default()`; [`SearchParams::params`] checks the ranges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct SearchSpec {
+pub struct SearchParams {
     /// `"astar"` (default), `"random-walk"`, `"grid"` or `"direct"`.
     pub method: Method,
-    /// `"joint"` (default) or `"tip"`.
+    /// `"joint"` (default) or `"tip"`: the cost the search minimises (and the random walk ranks
+    /// its walks by).
     pub cost: Cost,
-    /// Shorten the path by checked straight segments (default true).
+    /// Shorten the found path by checked straight segments (default true; deterministic, every
+    /// new segment checked).
     pub shortcut: bool,
     /// Random walk: number of walks, the thesis' D (default 20).
     pub walks: usize,
-    /// Random walk: the most steps of one walk, the thesis' W (default 1000; a back-up or redraw counts
-    /// as a step).
+    /// Random walk: the most steps of one walk, the thesis' W (default 1000; a back-up or redraw
+    /// counts as a step).
     pub walk_steps: usize,
     /// Random walk: edges drawn at random at each step, the best of which is taken (default 3).
     pub walk_edges: usize,
-    /// When the roadmap search finds nothing: `"grid"` (default: answer with the grid planner
-    /// when the grid has a path) or `"none"` (say why).
+    /// When the roadmap search finds nothing: `"grid"` (default, [`Fallback::Grid`]: answer
+    /// with the grid planner when the grid has a path) or `"none"` (say why).
     pub fallback: Fallback,
 }
 
-impl Default for SearchSpec {
-    fn default() -> Self {
-        let p = SearchParams::default();
-        SearchSpec {
-            method: p.method,
-            cost: p.cost,
-            shortcut: p.shortcut,
-            walks: p.walks,
-            walk_steps: p.walk_steps,
-            walk_edges: p.walk_edges,
-            fallback: p.fallback,
-        }
-    }
-}
-
-impl SearchSpec {
-    /// The validated search parameters.
-    ///
-    /// # Errors
-    /// [`Error::Param`] naming the field when `walks`, `walk_steps` or `walk_edges` is 0 or
-    /// above 10⁷.
-    pub fn params(&self) -> Result<SearchParams> {
-        let p = SearchParams {
-            method: self.method,
-            cost: self.cost,
-            shortcut: self.shortcut,
-            walks: self.walks,
-            walk_steps: self.walk_steps,
-            walk_edges: self.walk_edges,
-            fallback: self.fallback,
-        };
-        p.validate()?;
-        Ok(p)
-    }
-}
-
-/// Validated search parameters. Build with `..Default::default()`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct SearchParams {
-    /// The search.
-    pub method: Method,
-    /// The cost it minimises (and the random walk ranks its walks by).
-    pub cost: Cost,
-    /// Shorten the found path (deterministic; every new segment checked).
-    pub shortcut: bool,
-    /// Random walk: number of walks D (default 20).
-    pub walks: usize,
-    /// Random walk: the most steps W of one walk (default 1000).
-    pub walk_steps: usize,
-    /// Random walk: edges drawn per step (default 3).
-    pub walk_edges: usize,
-    /// When the roadmap search finds nothing (default [`Fallback::Grid`]; [`Fallback::None`]
-    /// says why).
-    pub fallback: Fallback,
-}
+/// The `[search]` table of a scene file: [`SearchParams`] under its scene-file name (the same
+/// type; the table maps 1:1).
+pub type SearchSpec = SearchParams;
 
 impl Default for SearchParams {
     fn default() -> Self {
@@ -366,10 +339,21 @@ impl Default for SearchParams {
 }
 
 impl SearchParams {
+    /// The validated search parameters: the table itself once [`SearchParams::validate`]
+    /// accepts it (the verb every scene table turns into its parameters with).
+    ///
+    /// # Errors
+    /// [`Error::Param`] naming the field when `walks`, `walk_steps` or `walk_edges` is 0 or
+    /// above 10⁷.
+    pub fn params(&self) -> Result<SearchParams> {
+        self.validate()?;
+        Ok(*self)
+    }
+
     /// Checks the ranges.
     ///
     /// # Errors
-    /// As [`SearchSpec::params`].
+    /// As [`SearchParams::params`].
     pub fn validate(&self) -> Result<()> {
         const MAX: usize = 10_000_000;
         count("search.walks", self.walks, MAX)?;

@@ -231,12 +231,10 @@ pub fn choice<T: DeserializeOwned>(value: &str, name: &str) -> PyResult<T> {
         .map_err(|e| PyValueError::new_err(format!("{name}: {e}, got {value:?}")))
 }
 
-/// The scene-file name of a crate's serde enum value.
-pub fn name_of<T: serde::Serialize>(value: &T) -> String {
-    match serde_json::to_value(value) {
-        Ok(serde_json::Value::String(s)) => s,
-        other => format!("{other:?}"),
-    }
+/// [`choice`] of `value`, or `default` when it is not given (the Rust default: the binding
+/// writes no default of its own).
+pub fn choice_or<T: DeserializeOwned>(value: Option<&str>, name: &str, default: T) -> PyResult<T> {
+    value.map_or(Ok(default), |v| choice(v, name))
 }
 
 /// A path (`str` or `os.PathLike`).

@@ -22,6 +22,7 @@ use crate::cspace::CSpace;
 use crate::entry::{enter, guard};
 use crate::errors::Error;
 use crate::scene::Scene;
+use twolink_kin::name::serde_name;
 
 /// A probabilistic roadmap on a C-space (built once, queried many times). It keeps the C-space
 /// it was built on (or loaded for), and every query runs on that one.
@@ -47,35 +48,26 @@ fn default_seed() -> u64 {
     RoadmapSpec::default().seed
 }
 
-/// The generator of a query: `seed` on stream 1, as the `plan` pipeline draws its queries (the
-/// roadmap is built on stream 0).
-fn query_rng(seed: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(1);
-    rng
-}
-
+/// The joint metric of `joint_weights`: kin's check (`JointMetric::new`), its error raised as a
+/// `ParameterError` naming `joint_weights[i]`.
 fn metric(weights: Option<&Bound<'_, PyAny>>) -> PyResult<JointMetric> {
     match weights.filter(|w| !w.is_none()) {
         None => Ok(JointMetric::default()),
         Some(w) => {
             let w = pair(w, "joint_weights")?;
-            guard(|| {
-                JointMetric::new(w).map_err(|_| {
-                    Error::Parameter(format!("joint_weights = {w:?} must be two positive finite numbers"))
-                })
-            })
+            guard(|| Ok(JointMetric::new(w)?))
         }
     }
 }
 
-/// Search parameters from the keyword arguments of `query` (the `[search]` table's fields).
+/// Search parameters from the keyword arguments of `query` (the `[search]` table's fields; one
+/// not given takes `SearchParams::default`'s value).
 #[allow(clippy::too_many_arguments)]
 fn search_params(
-    method: &str,
-    cost: &str,
-    shortcut: bool,
-    fallback: &str,
+    method: Option<&str>,
+    cost: Option<&str>,
+    shortcut: Option<bool>,
+    fallback: Option<&str>,
     walks: Option<&Bound<'_, PyAny>>,
     walk_steps: Option<&Bound<'_, PyAny>>,
     walk_edges: Option<&Bound<'_, PyAny>>,
@@ -85,10 +77,10 @@ fn search_params(
         o.map(|o| positive_count(o, name)).transpose().map(|v| v.unwrap_or(default))
     };
     let p = SearchParams {
-        method: convert::choice(method, "method")?,
-        cost: convert::choice(cost, "cost")?,
-        shortcut,
-        fallback: convert::choice(fallback, "fallback")?,
+        method: convert::choice_or(method, "method", d.method)?,
+        cost: convert::choice_or(cost, "cost", d.cost)?,
+        shortcut: shortcut.unwrap_or(d.shortcut),
+        fallback: convert::choice_or(fallback, "fallback", d.fallback)?,
         walks: n(walks, "walks", d.walks)?,
         walk_steps: n(walk_steps, "walk_steps", d.walk_steps)?,
         walk_edges: n(walk_edges, "walk_edges", d.walk_edges)?,
@@ -102,7 +94,7 @@ impl Roadmap {
     /// Builds a roadmap on `cs` (the thesis' `Init`, seeded: the same seed gives the same
     /// roadmap). The GIL is released meanwhile.
     #[staticmethod]
-    #[pyo3(signature = (cs, *, nodes = None, neighbors = None, seed = None, connection = "knn",
+    #[pyo3(signature = (cs, *, nodes = None, neighbors = None, seed = None, connection = None,
                         joint_weights = None, max_draws = None))]
     #[allow(clippy::too_many_arguments)]
     fn build(
@@ -111,7 +103,7 @@ impl Roadmap {
         nodes: Option<&Bound<'_, PyAny>>,
         neighbors: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
-        connection: &str,
+        connection: Option<&str>,
         joint_weights: Option<&Bound<'_, PyAny>>,
         max_draws: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Roadmap> {
@@ -119,7 +111,7 @@ impl Roadmap {
         let params = RoadmapParams {
             nodes: nodes.map(|o| positive_count(o, "nodes")).transpose()?.unwrap_or(d.nodes),
             neighbors: neighbors.map(|o| positive_count(o, "neighbors")).transpose()?.unwrap_or(d.neighbors),
-            connection: convert::choice(connection, "connection")?,
+            connection: convert::choice_or(connection, "connection", d.connection)?,
             metric: metric(joint_weights)?,
             max_draws: max_draws
                 .filter(|o| !o.is_none())
@@ -174,7 +166,7 @@ impl Roadmap {
         let dict = d.cast::<PyDict>()?;
         let p = self.inner.params();
         dict.set_item("neighbors", p.neighbors)?;
-        dict.set_item("connection", convert::name_of(&p.connection))?;
+        dict.set_item("connection", serde_name(&p.connection))?;
         dict.set_item("seed", self.seed)?;
         Ok(d)
     }
@@ -202,7 +194,7 @@ impl Roadmap {
     /// nothing but the grid has a path, `"none"` says why. Raises `NoPathError` (or
     /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
     /// is released meanwhile.
-    #[pyo3(signature = (start, goal, *, method = "astar", cost = "joint", shortcut = true, fallback = "grid",
+    #[pyo3(signature = (start, goal, *, method = None, cost = None, shortcut = None, fallback = None,
                         seed = None, walks = None, walk_steps = None, walk_edges = None))]
     #[allow(clippy::too_many_arguments)]
     fn query(
@@ -210,10 +202,10 @@ impl Roadmap {
         py: Python<'_>,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
-        method: &str,
-        cost: &str,
-        shortcut: bool,
-        fallback: &str,
+        method: Option<&str>,
+        cost: Option<&str>,
+        shortcut: Option<bool>,
+        fallback: Option<&str>,
         seed: Option<&Bound<'_, PyAny>>,
         walks: Option<&Bound<'_, PyAny>>,
         walk_steps: Option<&Bound<'_, PyAny>>,
@@ -224,7 +216,7 @@ impl Roadmap {
         let seed = seed.map(|o| convert::count(o, "seed")).transpose()?.unwrap_or(self.seed);
         let (rm, cs) = (Arc::clone(&self.inner), Arc::clone(&self.cspace.get().inner));
         enter(py, move || {
-            let p = rm.query(&cs, start, goal, &params, &mut query_rng(seed))?;
+            let p = rm.query(&cs, start, goal, &params, &mut twolink_prm::query_rng(seed))?;
             Ok(Path { inner: p })
         })
     }
@@ -270,8 +262,8 @@ impl Path {
 
     /// What produced it: `"astar"`, `"random-walk"`, `"grid"` or `"given"`.
     #[getter]
-    fn source(&self) -> String {
-        convert::name_of(&self.inner.source)
+    fn source(&self) -> &'static str {
+        serde_name(&self.inner.source)
     }
 
     /// The start, `(2,)` radians.
@@ -311,18 +303,23 @@ impl Path {
 /// A* on the C-space grid itself, 8-connected (the resolution-complete planner: it finds a path
 /// whenever the grid has one), then shortcut. Raises `NoPathError`/`CollisionError` saying why.
 #[pyfunction]
-#[pyo3(signature = (cs, start, goal, *, cost = "joint", shortcut = true, joint_weights = None))]
+#[pyo3(signature = (cs, start, goal, *, cost = None, shortcut = None, joint_weights = None))]
 pub fn plan_grid(
     py: Python<'_>,
     cs: PyRef<'_, CSpace>,
     start: &Bound<'_, PyAny>,
     goal: &Bound<'_, PyAny>,
-    cost: &str,
-    shortcut: bool,
+    cost: Option<&str>,
+    shortcut: Option<bool>,
     joint_weights: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Path> {
     let (start, goal) = (joint(pair(start, "start")?), joint(pair(goal, "goal")?));
-    let params = SearchParams { cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
+    let d = SearchParams::default();
+    let params = SearchParams {
+        cost: convert::choice_or(cost, "cost", d.cost)?,
+        shortcut: shortcut.unwrap_or(d.shortcut),
+        ..d
+    };
     let metric = metric(joint_weights)?;
     let cs = Arc::clone(&cs.inner);
     enter(py, move || Ok(Path { inner: prm_plan_grid(&cs, &metric, start, goal, &params)? }))
@@ -347,7 +344,7 @@ pub fn check_path(py: Python<'_>, cs: PyRef<'_, CSpace>, waypoints: &Bound<'_, P
 /// configuration (the exact continuous segment check). Raises `NoPathError`/`CollisionError`
 /// saying why. The GIL is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (scene_or_cspace, start, goal, *, method = "direct", cost = "joint", shortcut = true, seed = None,
+#[pyo3(signature = (scene_or_cspace, start, goal, *, method = "direct", cost = None, shortcut = None, seed = None,
                     joint_weights = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_query(
@@ -356,8 +353,8 @@ pub fn plan_query(
     start: &Bound<'_, PyAny>,
     goal: &Bound<'_, PyAny>,
     method: &str,
-    cost: &str,
-    shortcut: bool,
+    cost: Option<&str>,
+    shortcut: Option<bool>,
     seed: Option<&Bound<'_, PyAny>>,
     joint_weights: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Path> {
@@ -369,15 +366,26 @@ pub fn plan_query(
             method.as_str()
         )));
     }
-    let params =
-        SearchParams { method, cost: convert::choice(cost, "cost")?, shortcut, ..SearchParams::default() };
+    let d = SearchParams::default();
+    let params = SearchParams {
+        method,
+        cost: convert::choice_or(cost, "cost", d.cost)?,
+        shortcut: shortcut.unwrap_or(d.shortcut),
+        ..d
+    };
     let metric = metric(joint_weights)?;
     let seed = seed
         .filter(|s| !s.is_none())
         .map(|s| convert::count(s, "seed"))
         .transpose()?
         .unwrap_or_else(default_seed);
-    let dp = DirectParams { seed, cost: params.cost, shortcut, metric, ..DirectParams::default() };
+    let dp = DirectParams {
+        seed,
+        cost: params.cost,
+        shortcut: params.shortcut,
+        metric,
+        ..DirectParams::default()
+    };
     if let Ok(cs) = scene_or_cspace.cast::<CSpace>() {
         let cs = Arc::clone(&cs.get().inner);
         return enter(py, move || {

@@ -17,6 +17,7 @@ use crate::cspace::CSpace;
 use crate::entry::{enter, guard};
 use crate::errors::Error;
 use crate::obstacle::Obstacle;
+use twolink_kin::name::serde_name;
 
 /// The name a scene built in code goes by.
 const IN_CODE: &str = "<Scene built in code>";
@@ -48,17 +49,17 @@ impl Scene {
     /// settings; every other table at its default. Invalid values raise `SceneError` naming the
     /// field (`obstacles[1].radius_m`).
     #[new]
-    #[pyo3(signature = (*, arm = None, obstacles = None, resolution_deg = None, collision = "full-link",
-                        margin_m = None, certified = true, link_body = "brick", name = None))]
+    #[pyo3(signature = (*, arm = None, obstacles = None, resolution_deg = None, collision = None,
+                        margin_m = None, certified = None, link_body = None, name = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         arm: Option<PyRef<'_, Arm>>,
         obstacles: Option<&Bound<'_, PyAny>>,
         resolution_deg: Option<&Bound<'_, PyAny>>,
-        collision: &str,
+        collision: Option<&str>,
         margin_m: Option<&Bound<'_, PyAny>>,
-        certified: bool,
-        link_body: &str,
+        certified: Option<bool>,
+        link_body: Option<&str>,
         name: Option<String>,
     ) -> PyResult<Scene> {
         let mut specs = Vec::new();
@@ -73,12 +74,17 @@ impl Scene {
                 specs.push(o.get().spec.clone());
             }
         }
+        // what is not given takes the `[cspace]` table's default
+        let d = CSpaceSpec::default();
         let cspace = CSpaceSpec {
-            resolution_deg: resolution_deg.map(|r| real(r, "resolution_deg")).transpose()?.unwrap_or(1.0),
-            collision: convert::choice(collision, "collision")?,
-            margin_m: margin_m.map(|m| real(m, "margin_m")).transpose()?.unwrap_or(0.0),
-            certified,
-            link_body: convert::choice(link_body, "link_body")?,
+            resolution_deg: resolution_deg
+                .map(|r| real(r, "resolution_deg"))
+                .transpose()?
+                .unwrap_or(d.resolution_deg),
+            collision: convert::choice_or(collision, "collision", d.collision)?,
+            margin_m: margin_m.map(|m| real(m, "margin_m")).transpose()?.unwrap_or(d.margin_m),
+            certified: certified.unwrap_or(d.certified),
+            link_body: convert::choice_or(link_body, "link_body", d.link_body)?,
         };
         let arm = arm.map_or_else(KinArm::sim, |a| a.inner);
         let spec = SceneSpec { name, arm: arm_spec(&arm), cspace, obstacles: specs, ..SceneSpec::default() };
@@ -198,7 +204,7 @@ impl Scene {
             };
             d.set_item("goal_rad", goal)?;
             d.set_item("goal_xy_m", xy)?;
-            d.set_item("elbow", elbow.map(|e| convert::name_of(&e)))?;
+            d.set_item("elbow", elbow.map(|e| serde_name(&e)))?;
             d.set_item("waypoints_rad", waypoints)?;
             list.append(d)?;
         }
