@@ -40,6 +40,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::{Drive, Encoder, Error, Friction, Noise, PlantParams, Result};
+use twolink_kin::param::ParamError;
 
 /// The plant presets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -139,12 +140,12 @@ pub struct NoiseSpec {
 ///     [friction]
 ///     enabled = false
 /// "#).unwrap();
-/// let p = spec.build().unwrap();
+/// let p = spec.params().unwrap();
 /// assert!(p.friction.is_none() && p.drive.is_some());
 /// assert_eq!(p.noise.unwrap().seed, 7);
 ///
 /// let bad: PlantSpec = toml::from_str("[drive]\ncommand_limit = -1.0\nenabled = true").unwrap();
-/// assert_eq!(bad.build().unwrap_err().to_string(), "plant.drive.command_limit = -1 is out of range: must be positive");
+/// assert_eq!(bad.params().unwrap_err().to_string(), "plant.drive.command_limit = -1 is out of range: must be positive");
 /// assert!(toml::from_str::<PlantSpec>("substep = 4").is_err());
 /// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -184,12 +185,12 @@ fn resolve<T: Copy>(
 ) -> Result<Option<T>> {
     let on = enabled.unwrap_or(preset.is_some());
     if !on && has_overrides {
-        return Err(Error::Invalid {
+        return Err(Error::from(ParamError::Invalid {
             field: format!("plant.{table}"),
             problem: format!(
                 "values are given but the {table} is off (add `enabled = true`, or remove them)"
             ),
-        });
+        }));
     }
     Ok(on.then(|| preset.unwrap_or(lab)))
 }
@@ -198,9 +199,9 @@ impl PlantSpec {
     /// The plant parameters: the preset with the overrides applied, validated.
     ///
     /// # Errors
-    /// [`Error::Invalid`] for overrides of an imperfection that is off, and
+    /// [`ParamError::Invalid`] for overrides of an imperfection that is off, and
     /// [`PlantParams::validate`]'s errors (fields named `plant.<table>.<field>[joint]`).
-    pub fn build(&self) -> Result<PlantParams> {
+    pub fn params(&self) -> Result<PlantParams> {
         let mut p = match self.preset {
             PlantPreset::Ideal => PlantParams::ideal(),
             PlantPreset::Lab => PlantParams::lab(),
