@@ -26,8 +26,8 @@ use crate::End;
 use crate::fine::fine_route;
 use crate::nopath::NoPath;
 use crate::path::{
-    COINCIDE_RAD, PathPlan, SegmentCost, Source, check_config, check_segments, grid_certifies, segment_cost,
-    segment_ok,
+    COINCIDE_RAD, CostToGo, PathPlan, SegmentCost, Source, check_config, check_segments, grid_certifies,
+    segment_cost, segment_ok,
 };
 use crate::roadmap::usable_cells;
 use crate::shortcut::shortcut;
@@ -127,11 +127,8 @@ pub(crate) fn grid_route(
             return Ok(Some((path, total)));
         }
         let arm = cspace.checker().arm();
-        let goal_tip = arm.tip(goal);
-        let heuristic = |p: JointPos| match cost {
-            Cost::Joint => metric.distance(p, goal),
-            Cost::Tip => (arm.tip(p) - goal_tip).norm(),
-        };
+        let to_go = CostToGo::new(cost, metric, arm, goal);
+        let heuristic = |p: JointPos| to_go.at(p);
         let seg = |a: JointPos, b: JointPos| segment_cost(cost, metric, arm, a, b);
         return match fine_route(cspace, &seg, &heuristic, start, goal) {
             Ok(found) => Ok(Some(found)),
@@ -286,7 +283,6 @@ pub(crate) fn grid_path(
     let [w1, w2] = metric.weights();
     let (ax1, ax2) = (w1 * step, w2 * step);
     let diag = metric.distance(JointPos::ZERO, JointPos::new(step, step));
-    let goal_tip = arm.tip(goal);
     // the octile distance in cells is the exact 8-connected cost in free space; to a continuous
     // goal reached by a straight segment from a target cell it may overestimate by at most
     // (octile − straight) of that last segment: subtract the largest such gap
@@ -306,15 +302,15 @@ pub(crate) fn grid_path(
             octile(d.q1, d.q2) - metric.distance(point(t.0), goal)
         })
         .fold(0.0f64, f64::max);
+    let to_go = CostToGo::new(cost, metric, arm, goal);
     let heuristic = |c: usize| -> f64 {
         let p = point(c);
         match cost {
-            Cost::Joint if clamped => metric.distance(p, goal),
-            Cost::Joint => {
+            Cost::Joint if !clamped => {
                 let d = p - goal;
-                (octile(d.q1, d.q2) - gap).max(metric.distance(p, goal))
+                (octile(d.q1, d.q2) - gap).max(to_go.at(p))
             }
-            Cost::Tip => (arm.tip(p) - goal_tip).norm(),
+            _ => to_go.at(p),
         }
     };
     let is_banned = |c: usize| !banned.is_empty() && banned.binary_search(&c).is_ok();
