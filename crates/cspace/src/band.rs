@@ -32,7 +32,6 @@
 //! square's centre on that face (each part lies in one free closed square or cell). Every such
 //! move is collision-free everywhere; `twolink-prm` searches them.
 
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use twolink_kin::JointPos;
@@ -60,6 +59,9 @@ impl Clone for CellClasses {
     }
 }
 
+const UNRESOLVED: u32 = u32::MAX;
+const EMPTY: u32 = u32::MAX - 1;
+
 /// How a square is decided.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Square {
@@ -79,9 +81,11 @@ pub struct BandResolver<'a> {
     origin: JointPos,
     per_r: [f64; 2],
     boxes: Vec<(JointPos, JointPos)>,
-    /// Per resolved blocked cell: its rows of free squares (bit `b` of row `a`), or `None` when
-    /// it has none.
-    masks: HashMap<usize, Option<Box<[u128]>>>,
+    /// Per grid cell: `UNRESOLVED`, `EMPTY` (resolved, no free square), or where its `k` rows of
+    /// free squares (bit `b` of row `a`) start in `rows`.
+    index: Vec<u32>,
+    rows: Vec<u128>,
+    resolved: usize,
     evaluations: usize,
 }
 
@@ -109,7 +113,9 @@ impl<'a> BandResolver<'a> {
             origin: cs.center(0, 0) - JointPos::new(0.5 * step, 0.5 * step),
             per_r,
             boxes: cs.checker().joint_boxes().collect(),
-            masks: HashMap::new(),
+            index: vec![UNRESOLVED; cs.shape()[0] * cs.shape()[1]],
+            rows: Vec::new(),
+            resolved: 0,
             evaluations: 0,
         }
     }
@@ -173,14 +179,23 @@ impl<'a> BandResolver<'a> {
         }
     }
 
-    /// The free squares of blocked cell `c` (row-major index), resolved on first use.
+    /// The free squares of blocked cell `(i, j)` by rows, resolved on first use; `None` when it
+    /// has none.
     fn mask(&mut self, i: usize, j: usize) -> Option<&[u128]> {
         let c = i * self.cs.shape()[1] + j;
-        if !self.masks.contains_key(&c) {
-            let m = self.resolve(i, j);
-            self.masks.insert(c, m);
+        if self.index[c] == UNRESOLVED {
+            self.resolved += 1;
+            self.index[c] = match self.resolve(i, j) {
+                Some(rows) => {
+                    let at = self.rows.len() as u32;
+                    self.rows.extend_from_slice(&rows);
+                    at
+                }
+                None => EMPTY,
+            };
         }
-        self.masks[&c].as_deref()
+        let at = self.index[c];
+        (at != EMPTY).then(|| &self.rows[at as usize..at as usize + self.k])
     }
 
     fn resolve(&mut self, i: usize, j: usize) -> Option<Box<[u128]>> {
@@ -241,7 +256,7 @@ impl<'a> BandResolver<'a> {
 
     /// Blocked cells resolved into squares so far.
     pub fn resolved_cells(&self) -> usize {
-        self.masks.len()
+        self.resolved
     }
 
     /// The fine coordinates per joint, `[n1·k, n2·k]`.
