@@ -30,7 +30,7 @@ impl fmt::Display for ObstacleRef {
 #[non_exhaustive]
 pub enum Error {
     /// An obstacle has a bad field: `obstacles[2] (rect "shelf"): size_m[0] = -0.1 must be positive`.
-    #[error("{obstacle}: {field}{} {problem}", fmt_value(*value))]
+    #[error("{obstacle}: {field}{} {problem}", twolink_kin::param::fmt_assigned(*value))]
     Obstacle {
         /// The obstacle.
         obstacle: ObstacleRef,
@@ -52,7 +52,7 @@ pub enum Error {
         problem: String,
     },
     /// A `[cspace]` parameter is bad: `cspace.resolution_deg = -1 must be positive`.
-    #[error("cspace.{field}{} {problem}", fmt_value(*value))]
+    #[error("cspace.{field}{} {problem}", twolink_kin::param::fmt_assigned(*value))]
     Param {
         /// The field of the `[cspace]` table.
         field: &'static str,
@@ -64,13 +64,6 @@ pub enum Error {
     /// An error of the arm model (FK/IK, limits).
     #[error(transparent)]
     Kin(#[from] twolink_kin::Error),
-}
-
-fn fmt_value(value: Option<f64>) -> String {
-    match value {
-        Some(v) => format!(" = {v}"),
-        None => String::new(),
-    }
 }
 
 /// `Result` with this crate's [`Error`].

@@ -108,3 +108,18 @@ pub fn non_negative(field: impl Into<String>, value: f64) -> Result<f64, ParamEr
         Err(ParamError::OutOfRange { field, value, expected: "must be zero or positive" })
     }
 }
+
+/// `" = v"` for a number and nothing without one: the middle of a `field = v problem` message
+/// (cspace's and prm's parameter errors).
+///
+/// ```
+/// use twolink_kin::param::fmt_assigned;
+/// assert_eq!(format!("neighbors{} must be at least 1", fmt_assigned(Some(0.0))), "neighbors = 0 must be at least 1");
+/// assert_eq!(fmt_assigned(None), "");
+/// ```
+pub fn fmt_assigned(value: Option<f64>) -> String {
+    match value {
+        Some(v) => format!(" = {v}"),
+        None => String::new(),
+    }
+}

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A `[roadmap]` or `[search]` parameter is bad: `roadmap.neighbors = 0 must be at least 1`.
-    #[error("{field}{} {problem}", fmt_value(*value))]
+    #[error("{field}{} {problem}", twolink_kin::param::fmt_assigned(*value))]
     Param {
         /// The field, with its table: `roadmap.neighbors`, `search.walks`, `roadmap.joint_weights[1]`.
         field: String,
@@ -48,13 +48,6 @@ pub enum Error {
     /// An error of the arm model (joint weights, limits).
     #[error(transparent)]
     Kin(#[from] twolink_kin::Error),
-}
-
-fn fmt_value(value: Option<f64>) -> String {
-    match value {
-        Some(v) => format!(" = {v}"),
-        None => String::new(),
-    }
 }
 
 fn fmt_path(path: &Option<PathBuf>) -> String {
