@@ -3,7 +3,8 @@
 //! K = 15, thesis semantics), an A* + shortcut query, a random-walk query (+ shortcut) and the
 //! grid planner, on the scene's first query; and a query between two free regions of the grid
 //! (no path: answered from the region labels of the grid and of its band, labelled once per
-//! C-space before the timing). Single-threaded, fixed seeds.
+//! C-space before the timing); and the grid planner's last stage on a joint-space wall: a gap
+//! narrower than a cell, and the wall closed (see `band`). Single-threaded, fixed seeds.
 //! `cargo bench --bench prm`.
 
 use std::hint::black_box;
@@ -84,6 +85,41 @@ fn bench(c: &mut Criterion) {
         }
         _ => eprintln!("no query between two free regions of the bench scene's grid and band"),
     }
+    band(c);
+}
+
+/// The grid planner's last stage (`crates/prm/src/fine.rs`) on a joint-space wall across
+/// q1 ∈ [−0.1, 0.1] (the `sim` arm, 1°): through a 0.3° gap between two cell centres (found through
+/// resolved squares), and across the closed wall (proven from the excluded cells). The C-space
+/// keeps its cell-size answers, so after the first iteration this is the warm query; the squares
+/// are resolved again by every search.
+fn band(c: &mut Criterion) {
+    let arm = Arm::sim();
+    let wall = |gap: Option<(f64, f64)>| {
+        let jbox =
+            |lo: f64, hi: f64| ObstacleSpec::JointBox { name: None, min_rad: [-0.1, lo], max_rad: [0.1, hi] };
+        let specs = match gap {
+            Some((lo, hi)) => vec![jbox(-3.2, lo.to_radians()), jbox(hi.to_radians(), 3.2)],
+            None => vec![jbox(-3.2, 3.2)],
+        };
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).expect("valid obstacles");
+        CSpace::build(&arm, &obstacles, &CSpaceParams::default()).expect("C-space")
+    };
+    let (a, b) = (JointPos::new(-1.0, 0.5), JointPos::new(1.0, 0.5));
+    let metric = twolink::kin::JointMetric::default();
+    let params = SearchParams::default();
+    let open = wall(Some((30.2, 30.5)));
+    let p = plan_grid(&open, &metric, a, b, &params).expect("a path through the gap");
+    eprintln!("through the 0.3° gap: {} waypoints, {:.3} rad", p.waypoints.len(), p.joint_length_rad);
+    c.bench_function("prm/band_narrow_gap", |bench| {
+        bench.iter(|| plan_grid(black_box(&open), &metric, a, b, &params).expect("path"))
+    });
+    let closed = wall(None);
+    let e = plan_grid(&closed, &metric, a, b, &params).expect_err("no path");
+    eprintln!("across the closed wall: {e}");
+    c.bench_function("prm/band_proven_no_path", |bench| {
+        bench.iter(|| plan_grid(black_box(&closed), &metric, a, b, &params).is_err())
+    });
 }
 
 criterion_group! {
