@@ -37,7 +37,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use twolink_kin::JointPos;
 
 use crate::cspace::{BAND_CLEARANCE_M, CSpace};
-use crate::exact::{Bodies, EXACT_EPS_M, JOINT_BOX_EPS_RAD};
+use crate::exact::{self, Bodies, EXACT_EPS_M, JOINT_BOX_EPS_RAD};
 
 /// The most squares per joint a blocked cell is resolved into ([`BandResolver`]).
 pub const MAX_SUBDIVISION: usize = 128;
@@ -91,12 +91,16 @@ pub struct BandResolver<'a> {
 
 impl<'a> BandResolver<'a> {
     pub(crate) fn new(cs: &'a CSpace) -> BandResolver<'a> {
-        let arm = cs.checker().arm();
-        let reach = cs.checker().reach();
-        let per_r = match cs.bodies() {
-            Bodies::Links => [reach[0], arm.a1() + 2.0 * reach[1]],
-            Bodies::Tip => [0.0, arm.a1() + 2.0 * arm.a2()],
-        };
+        // the motion bound of the exact check along a unit move of both joints: a square of
+        // half-size r moves each body at most `per_r·r` from its centre
+        let checker = cs.checker();
+        let per_r = exact::motion(
+            checker.arm(),
+            checker.reach(),
+            cs.bodies(),
+            JointPos::ZERO,
+            JointPos::new(1.0, 1.0),
+        );
         let lmax = per_r[0].max(per_r[1]);
         let step = cs.resolution_rad();
         let want = BAND_CLEARANCE_M - 2.0 * EXACT_EPS_M;

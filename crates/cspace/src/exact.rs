@@ -126,7 +126,7 @@ fn first_box_entry(checker: &Checker, a: JointPos, b: JointPos) -> Option<(f64, 
 }
 
 /// Motion bounds per unit of `t` along `a → b`: `[link 1, link 2]` (or `[0, tip]` for the tip).
-fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b: JointPos) -> [f64; 2] {
+pub(crate) fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b: JointPos) -> [f64; 2] {
     let d = b - a;
     let (d1, d12) = (d.q1.abs(), (d.q1 + d.q2).abs());
     match bodies {

@@ -28,7 +28,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use twolink_cspace::{BandResolver, CSpace};
 use twolink_kin::JointPos;
 
-use crate::grid::{attach, free_move};
+use crate::grid::{Open, attach, free_move};
 use crate::nopath::BandAnswer;
 use crate::path::segment_ok;
 use crate::roadmap::usable_cells;
@@ -82,27 +82,6 @@ pub(crate) const MAX_EXPANSIONS: usize = 10_000;
 
 /// The weight of the heuristic: the search dives towards the goal (the path is shortcut after).
 const HEURISTIC_WEIGHT: f64 = 2.0;
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Open {
-    f: f64,
-    g: f64,
-    node: FineNode,
-}
-
-impl Eq for Open {}
-
-impl Ord for Open {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        o.f.total_cmp(&self.f).then_with(|| self.g.total_cmp(&o.g)).then_with(|| o.node.cmp(&self.node))
-    }
-}
-
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
 
 /// A node's configuration.
 fn point(cspace: &CSpace, band: &BandResolver, n: FineNode) -> JointPos {
@@ -303,11 +282,11 @@ pub(crate) fn fine_route(
         let g = seg(start, point(cspace, band, s));
         if best.get(&s).is_none_or(|b| g < b.0) {
             best.insert(s, (g, None, None));
-            heap.push(Open { f: g + HEURISTIC_WEIGHT * heuristic(point(cspace, band, s)), g, node: s });
+            heap.push(Open { f: g + HEURISTIC_WEIGHT * heuristic(point(cspace, band, s)), g, cell: s });
         }
     }
     let mut next = Vec::new();
-    while let Some(Open { g, node, .. }) = heap.pop() {
+    while let Some(Open { g, cell: node, .. }) = heap.pop() {
         if band.resolved_cells() > MAX_RESOLVED_CELLS || closed.len() >= MAX_EXPANSIONS {
             break;
         }
@@ -336,7 +315,7 @@ pub(crate) fn fine_route(
             let gv = g + seg(p, goal);
             if best.get(&GOAL).is_none_or(|b| gv < b.0) {
                 best.insert(GOAL, (gv, Some(node), None));
-                heap.push(Open { f: gv, g: gv, node: GOAL });
+                heap.push(Open { f: gv, g: gv, cell: GOAL });
             }
         }
         moves(cspace, band, node, &mut next);
@@ -345,7 +324,7 @@ pub(crate) fn fine_route(
             let gv = g + via.map_or_else(|| seg(p, q), |v| seg(p, v) + seg(v, q));
             if !closed.contains(&m) && best.get(&m).is_none_or(|b| gv < b.0) {
                 best.insert(m, (gv, Some(node), via));
-                heap.push(Open { f: gv + HEURISTIC_WEIGHT * heuristic(q), g: gv, node: m });
+                heap.push(Open { f: gv + HEURISTIC_WEIGHT * heuristic(q), g: gv, cell: m });
             }
         }
     }

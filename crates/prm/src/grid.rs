@@ -201,24 +201,24 @@ pub(crate) fn attach(
     v
 }
 
-/// A node of the grid search's open list: least `f` first, then the deeper (larger `g`), then
-/// the lower cell index (deterministic).
+/// An entry of an A* open list (the grid search's, and the last stage's in `fine.rs`): least
+/// `f` first, then the deeper (larger `g`), then the lower node (deterministic).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Open {
-    f: f64,
-    g: f64,
-    cell: u32,
+pub(crate) struct Open<N = u32> {
+    pub(crate) f: f64,
+    pub(crate) g: f64,
+    pub(crate) cell: N,
 }
 
-impl Eq for Open {}
+impl<N: Ord> Eq for Open<N> {}
 
-impl Ord for Open {
+impl<N: Ord> Ord for Open<N> {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         o.f.total_cmp(&self.f).then_with(|| self.g.total_cmp(&o.g)).then_with(|| o.cell.cmp(&self.cell))
     }
 }
 
-impl PartialOrd for Open {
+impl<N: Ord> PartialOrd for Open<N> {
     fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
         Some(self.cmp(o))
     }
