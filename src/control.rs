@@ -175,6 +175,8 @@ pub struct TuneSpecReport {
     pub robust_overshoot_pct: f64,
     /// Relative plant variation.
     pub variation: f64,
+    /// Largest command swing of one measurement step, fraction of the command limit.
+    pub noise_command_fraction: f64,
 }
 
 /// One joint in `tune.json`.
@@ -184,6 +186,8 @@ pub struct JointReport {
     pub joint: usize,
     /// The tuned gains.
     pub gains: GainsReport,
+    /// The step search's optimum, before the tracking stage on the scene's path.
+    pub step_gains: GainsReport,
     /// Their step metrics.
     pub tuned: twolink_sim::StepSummary,
     /// The baseline (thesis lab) gains' metrics on the same plant.
@@ -217,11 +221,28 @@ pub struct GainsReport {
     pub anti_windup: AntiWindup,
 }
 
+impl GainsReport {
+    fn of(k: &PidParams) -> Self {
+        Self {
+            p: k.p,
+            i: k.i,
+            d: k.d,
+            n: k.n,
+            b: k.b,
+            c: k.c,
+            output_limits: [k.output_min, k.output_max],
+            anti_windup: k.anti_windup,
+        }
+    }
+}
+
 /// Tracking on the scene's path.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrackingReport {
     /// Max abs error per joint with the tuned gains, rad.
     pub tuned_max_abs_error_rad: [f64; 2],
+    /// The same with the step search's optimum (before the tracking stage).
+    pub step_optimum_max_abs_error_rad: [f64; 2],
     /// The same with the baseline gains.
     pub thesis_max_abs_error_rad: [f64; 2],
 }
@@ -260,14 +281,18 @@ pub fn tune_scene(scene: &Scene, spec: &TuneSpec) -> Result<(TuneReport, [PidPar
     let t0 = std::time::Instant::now();
     let baseline = [PidParams::lab(0), PidParams::lab(1)];
     let ctl = |error| Error::Control { error };
-    let tuned = twolink_sim::tune(&scene.arm, &scene.plant, spec, baseline).map_err(ctl)?;
+    let path = first_path_trajectory(scene);
+    let tuned = twolink_sim::tune(&scene.arm, &scene.plant, spec, baseline, path.as_ref()).map_err(ctl)?;
     let params = tuned.params();
-    let tracking = match first_path_trajectory(scene) {
+    let tracking = match path {
         Some(traj) => {
-            let t = twolink_sim::tracking(&scene.arm, &scene.plant, &traj, params, false).map_err(ctl)?;
-            let b = twolink_sim::tracking(&scene.arm, &scene.plant, &traj, baseline, false).map_err(ctl)?;
+            let track =
+                |gains| twolink_sim::tracking(&scene.arm, &scene.plant, &traj, gains, false).map_err(ctl);
+            let (t, b) = (track(params)?, track(baseline)?);
+            let s = track([tuned.joints[0].step_params, tuned.joints[1].step_params])?;
             Some(TrackingReport {
                 tuned_max_abs_error_rad: t.max_abs_rad,
+                step_optimum_max_abs_error_rad: s.max_abs_rad,
                 thesis_max_abs_error_rad: b.max_abs_rad,
             })
         }
@@ -303,16 +328,8 @@ fn report_of(scene: &Scene, tuned: &Tuned, tracking: Option<TrackingReport>, ela
             let k = t.params;
             JointReport {
                 joint: j + 1,
-                gains: GainsReport {
-                    p: k.p,
-                    i: k.i,
-                    d: k.d,
-                    n: k.n,
-                    b: k.b,
-                    c: k.c,
-                    output_limits: [k.output_min, k.output_max],
-                    anti_windup: k.anti_windup,
-                },
+                gains: GainsReport::of(&k),
+                step_gains: GainsReport::of(&t.step_params),
                 tuned: t.metrics,
                 thesis: t.baseline,
                 worst_case: t.worst.clone(),
@@ -330,6 +347,7 @@ fn report_of(scene: &Scene, tuned: &Tuned, tracking: Option<TrackingReport>, ela
             step_rad: s.step_rad,
             robust_overshoot_pct: s.robust_overshoot_pct,
             variation: s.variation,
+            noise_command_fraction: s.noise_command_fraction,
         },
         joints,
         tracking,

@@ -376,7 +376,7 @@ fn run_control(cmd: &ControlCommand) -> anyhow::Result<()> {
             if !quiet {
                 for j in &r.joints {
                     println!(
-                        "joint {}: P {:.4} I {:.4} D {:.4} N {:.1} b {:.3} c {:.3}: overshoot {:.2} %, 2 % settling {}                          (thesis gains: {:.2} %, {}); worst of ±{:.0} %: {:.2} % ({})",
+                        "joint {}: P {:.4} I {:.4} D {:.4} N {:.1} b {:.3} c {:.3}: overshoot {:.2} %, 2 % settling {} (thesis gains: {:.2} %, {}); worst of ±{:.0} %: {:.2} % ({})",
                         j.joint,
                         j.gains.p,
                         j.gains.i,
@@ -391,6 +391,14 @@ fn run_control(cmd: &ControlCommand) -> anyhow::Result<()> {
                         100.0 * r.spec.variation,
                         j.worst_case.metrics.overshoot_pct,
                         j.worst_case.variant
+                    );
+                }
+                if let Some(t) = &r.tracking {
+                    let [a, b] = t.tuned_max_abs_error_rad;
+                    let [c, d] = t.step_optimum_max_abs_error_rad;
+                    let [e, f] = t.thesis_max_abs_error_rad;
+                    println!(
+                        "tracking the scene's path, largest error: {a:.4} / {b:.4} rad (step optimum {c:.4} / {d:.4}, thesis gains {e:.4} / {f:.4})"
                     );
                 }
                 println!(

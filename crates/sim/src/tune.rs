@@ -23,6 +23,23 @@
 //! lively corner; when one overshoots beyond `robust_overshoot_pct`, the search runs again with
 //! the worst three variants' overshoot in the cost. The worst case is reported.
 //!
+//! **Noise.** The high-frequency gain `P + D·N` may pass one step of the measurement (an encoder
+//! count, or 3σ of the noise without an encoder) to at most
+//! [`TuneSpec::noise_command_fraction`] of the command limit (default 10 %): points beyond cost
+//! infinity, and the start is scaled into the bound (`N` first, down to 10, then the gains).
+//!
+//! **Tracking.** Steps alone favour derivative-on-measurement (`c = 0`) and a setpoint weight
+//! `b < 1`, which make a joint lag a moving reference by about `D·(1 − c)·q̇ / P`. Given the
+//! scene's path (timed as the scene times it), a second pattern search starts from both joints'
+//! step optima and moves either joint's six coordinates, or its three gains together, each joint
+//! with its own step size. It minimises `Σ_j e_j / e_j⁰`, `e_j` being joint j's largest
+//! `|reference − true angle|` along the path up to the motion's end plus the settling goal, and
+//! `e_j⁰` its value at the start. A point must keep both joints' nominal steps within the
+//! overshoot and settling goals, each joint held by the other's gains at that point. An
+//! improvement is taken only when every variant of the moved joint stays within the robust goal;
+//! a variant that breaks it joins that joint's step checks. The path run stops once the sum
+//! reaches the best so far, and the stage judges at most 100 points.
+//!
 //! Joint 2 is tuned first (with joint 1 held by the baseline gains), then joint 1 with joint 2
 //! held by its tuned gains.
 
@@ -34,7 +51,7 @@ use twolink_kin::Arm;
 
 use crate::{
     Drive, Friction, JointControl, Other, PlantModel, PlantParams, Reference, Result, RunOptions, RunSample,
-    TrackingErrors, run, step::step_test_while, step_test,
+    TrackingErrors, run, run::run_while, step::step_test_while, step_test,
 };
 
 /// The specs of [`tune`].
@@ -50,6 +67,11 @@ pub struct TuneSpec {
     pub robust_overshoot_pct: f64,
     /// Relative variation of the plant parameters for the robustness check (default 0.3).
     pub variation: f64,
+    /// Largest command swing that one step of the measurement (an encoder count, or three
+    /// standard deviations of the noise without an encoder) may cause through the controller's
+    /// high-frequency gain `P + D·N`, as a fraction of the command limit (default 0.1; the
+    /// thesis' lab gains use 0.014 on the lab plant).
+    pub noise_command_fraction: f64,
 }
 
 impl Default for TuneSpec {
@@ -60,6 +82,7 @@ impl Default for TuneSpec {
             step_rad: [FRAC_PI_4, FRAC_PI_2],
             robust_overshoot_pct: 10.0,
             variation: 0.3,
+            noise_command_fraction: 0.1,
         }
     }
 }
@@ -108,6 +131,9 @@ pub struct WorstCase {
 pub struct JointTune {
     /// The tuned parameters.
     pub params: PidParams,
+    /// The step search's optimum, before the tracking stage (equal to `params` without a path,
+    /// or when the stage found nothing better).
+    pub step_params: PidParams,
     /// Their step metrics on the nominal plant.
     pub metrics: StepSummary,
     /// The baseline gains' metrics on the same plant and test.
@@ -195,6 +221,9 @@ struct Problem<'a> {
     spec: &'a TuneSpec,
     other: PidParams,
     output_limit: f64,
+    /// The largest high-frequency gain `P + D·N` ([`TuneSpec::noise_command_fraction`]), output
+    /// unit per radian (infinite when the measurement is exact or the output unbounded).
+    noise_gain_max: f64,
     /// Nominal plant first, then the variants whose overshoot enters the cost.
     plants: Vec<PlantParams>,
     evaluations: usize,
@@ -297,7 +326,7 @@ impl Problem<'_> {
         if let Some(&c) = self.cache.get(&key) {
             return Ok(c);
         }
-        let c = self.cost_bounded(x, limit)?;
+        let c = if self.too_noisy(x) { f64::INFINITY } else { self.cost_bounded(x, limit)? };
         self.cache.insert(key, c);
         Ok(c)
     }
@@ -343,6 +372,49 @@ impl Problem<'_> {
         Ok(c)
     }
 
+    /// Whether `x`'s high-frequency gain `P + D·N` passes one measurement step to the command as
+    /// more than [`TuneSpec::noise_command_fraction`] of its limit.
+    fn too_noisy(&self, x: &[f64; 6]) -> bool {
+        let p = params_of(x, self.output_limit);
+        p.p + p.d * p.n > self.noise_gain_max
+    }
+
+    /// Whether `p` keeps the specs the tracking stage may not give up: the nominal step's
+    /// overshoot and 2 % settling goals, and the robust overshoot goal on the variants the step
+    /// search has taken in. Each run stops as soon as its record breaks them.
+    fn keeps_step_specs(&mut self, p: PidParams) -> Result<bool> {
+        let (j, spec) = (self.joint, *self.spec);
+        let target = spec.step_rad[j];
+        let duration = test_duration_s(&spec, j);
+        let plants = self.plants.clone();
+        for (k, plant) in plants.iter().enumerate() {
+            let (overshoot_max, settle_max) = if k == 0 {
+                (spec.overshoot_pct, spec.settling_s[j])
+            } else {
+                (spec.robust_overshoot_pct, f64::INFINITY)
+            };
+            let mut bound = ResponseBound::new(target);
+            let mut broken = false;
+            let go_on = |s: &RunSample| {
+                bound.push(s.t_s, s.measured[j]);
+                broken = bound.overshoot_pct() > overshoot_max || bound.settling_at_least_s > settle_max;
+                !broken
+            };
+            self.evaluations += 1;
+            let run =
+                step_test_while(self.arm, plant, j, target, self.gains(p), Other::Held, duration, go_on)?;
+            if broken {
+                return Ok(false);
+            }
+            let m = run.step_metrics(j, 0.0, target)?;
+            let settled = k > 0 || m.settling_time_2pct_s.is_some_and(|t| t <= settle_max);
+            if m.overshoot_pct > overshoot_max || !settled {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
     /// Pattern search from `x` (see the module doc).
     fn search(&mut self, mut x: [f64; 6]) -> Result<[f64; 6]> {
         self.cache.clear();
@@ -351,19 +423,8 @@ impl Problem<'_> {
         while step > 0.04 {
             let mut improved = false;
             for i in 0..6 {
-                let delta = if i >= 4 { 0.36 * step } else { step };
                 for sign in [1.0, -1.0] {
-                    let mut y = x;
-                    y[i] += sign * delta;
-                    if i >= 4 {
-                        y[i] = y[i].clamp(0.0, 1.0);
-                        if y[i] == x[i] {
-                            continue;
-                        }
-                    }
-                    if i == 3 {
-                        y[3] = y[3].clamp(10f64.ln(), 1900f64.ln());
-                    }
+                    let Some(y) = moved(&x, i, sign, step) else { continue };
                     let c = self.cost(&y, best)?;
                     if c < best {
                         (best, x, improved) = (c, y, true);
@@ -379,17 +440,183 @@ impl Problem<'_> {
     }
 }
 
+/// The pattern search's move `i` of `x` by `sign · step`: the logarithm of one gain or of `N`
+/// (`i` < 4; `N` kept in [10, 1900]), one setpoint weight by `0.36 · step` (`i` = 4, 5; kept in
+/// [0, 1], `None` when that leaves it where it is), or all three gains together (`i` = 6).
+fn moved(x: &[f64; 6], i: usize, sign: f64, step: f64) -> Option<[f64; 6]> {
+    let mut y = *x;
+    match i {
+        0..=2 => y[i] += sign * step,
+        3 => y[3] = (y[3] + sign * step).clamp(10f64.ln(), 1900f64.ln()),
+        4 | 5 => {
+            y[i] = (y[i] + sign * 0.36 * step).clamp(0.0, 1.0);
+            if y[i] == x[i] {
+                return None;
+            }
+        }
+        _ => {
+            for g in &mut y[..3] {
+                *g += sign * step;
+            }
+        }
+    }
+    Some(y)
+}
+
+/// The most points the tracking stage judges ([`Tracking::search`]).
+const TRACKING_EVALUATIONS: usize = 100;
+
+/// The tracking stage (module doc): both joints' search points, moved together, and what it
+/// needs to judge them.
+struct Tracking<'a, 'p> {
+    problems: &'p mut [Problem<'a>; 2],
+    reference: &'a Trajectory,
+    /// Each joint's largest error at the start point, radians: the objective's units.
+    scale_rad: [f64; 2],
+    /// Objectives seen, by the bits of both points (for one search: a bounded run's infinity
+    /// holds against that search's best only).
+    cache: HashMap<[[u64; 6]; 2], f64>,
+    /// Points judged so far.
+    evaluated: usize,
+    /// The plant variants of the robustness check.
+    variants: &'a [(String, PlantParams)],
+    /// Per joint, the largest overshoot a variant may have at an accepted point: the robust
+    /// goal, or the step optimum's worst if that is above it.
+    robust_max_pct: [f64; 2],
+}
+
+impl Tracking<'_, '_> {
+    /// `Σ_j e_j / scale_j` of the path run with both points' gains, `e_j` = joint j's largest
+    /// `|reference − true angle|` up to the motion's end plus its settling goal; or
+    /// `f64::INFINITY` when a point is too noisy or breaks its joint's step specs with the
+    /// other point's gains holding the other joint, or once the sum so far reaches `limit` (the
+    /// largest errors only grow with the record).
+    fn cost(&mut self, xs: &[[f64; 6]; 2], limit: f64) -> Result<f64> {
+        let key = xs.map(|x| x.map(f64::to_bits));
+        if let Some(&c) = self.cache.get(&key) {
+            return Ok(c);
+        }
+        self.evaluated += 1;
+        let c = self.cost_uncached(xs, limit)?;
+        self.cache.insert(key, c);
+        Ok(c)
+    }
+
+    fn cost_uncached(&mut self, xs: &[[f64; 6]; 2], limit: f64) -> Result<f64> {
+        if self.problems.iter().zip(xs).any(|(p, x)| p.too_noisy(x)) {
+            return Ok(f64::INFINITY);
+        }
+        let gains = [0, 1].map(|j| params_of(&xs[j], self.problems[j].output_limit));
+        for j in 0..2 {
+            let problem = &mut self.problems[j];
+            problem.other = gains[1 - j];
+            if !problem.keeps_step_specs(gains[j])? {
+                return Ok(f64::INFINITY);
+            }
+        }
+        let e = self.path_errors(gains, limit)?;
+        let c = e[0] / self.scale_rad[0] + e[1] / self.scale_rad[1];
+        Ok(if c >= limit { f64::INFINITY } else { c })
+    }
+
+    /// Each joint's largest `|reference − true angle|` along the path with `gains`, radians, up
+    /// to the motion's end plus the longer settling goal (the rest after adds nothing but time);
+    /// the run stops once `Σ_j e_j / scale_j` reaches `limit`.
+    fn path_errors(&mut self, gains: [PidParams; 2], limit: f64) -> Result<[f64; 2]> {
+        let p = &mut self.problems[0];
+        let plant = p.plants[0];
+        let end_s = self.reference.motion_end_s() + p.spec.settling_s[0].max(p.spec.settling_s[1]);
+        let opts = RunOptions {
+            duration_s: end_s.min(self.reference.duration_s()).max(plant.step_s),
+            ..RunOptions::default()
+        };
+        let (scale, mut worst) = (self.scale_rad, [0.0f64; 2]);
+        let go_on = |s: &RunSample| {
+            let e = s.reference.q - s.q;
+            worst = [worst[0].max(e.q1.abs()), worst[1].max(e.q2.abs())];
+            worst[0] / scale[0] + worst[1] / scale[1] < limit
+        };
+        p.evaluations += 1;
+        let reference = Reference::Trajectory(self.reference.clone());
+        run_while(p.arm, &plant, &reference, gains.map(JointControl::Pid), &opts, None, go_on)?;
+        Ok(worst)
+    }
+
+    /// Whether joint `j` of `xs` keeps every variant's overshoot within its bound; if not, the
+    /// worst variant joins the joint's step checks, so that the search does not come back to it.
+    fn robust(&mut self, j: usize, xs: &[[f64; 6]; 2]) -> Result<bool> {
+        let problem = &mut self.problems[j];
+        problem.other = params_of(&xs[1 - j], problem.output_limit);
+        let (order, _) = worst_case(problem, self.variants, params_of(&xs[j], problem.output_limit))?;
+        let (i, overshoot_pct) = order[0];
+        if overshoot_pct <= self.robust_max_pct[j] {
+            return Ok(true);
+        }
+        problem.plants.push(self.variants[i].1);
+        self.cache.clear();
+        Ok(false)
+    }
+
+    /// Pattern search over both points from `xs`: rounds of every move of [`moved`] on one
+    /// joint (the setpoint weights and the stiffness first), the joints in turn, each with its
+    /// own step (factors of 2 down to 1.1, shrunk after a round of that joint without a gain),
+    /// for at most [`TRACKING_EVALUATIONS`] points: a point costs a path run and two step tests.
+    fn search(&mut self, mut xs: [[f64; 6]; 2]) -> Result<[[f64; 6]; 2]> {
+        let mut best = self.cost(&xs, f64::INFINITY)?;
+        let mut step = [std::f64::consts::LN_2; 2];
+        while step.iter().any(|&s| s > 0.1) {
+            for j in 0..2 {
+                if step[j] <= 0.1 {
+                    continue;
+                }
+                let mut improved = false;
+                for i in [5, 4, 6, 0, 2, 1, 3] {
+                    for sign in [1.0, -1.0] {
+                        if self.evaluated >= TRACKING_EVALUATIONS {
+                            return Ok(xs);
+                        }
+                        let Some(y) = moved(&xs[j], i, sign, step[j]) else { continue };
+                        let mut ys = xs;
+                        ys[j] = y;
+                        let c = self.cost(&ys, best)?;
+                        if c < best && self.robust(j, &ys)? {
+                            (best, xs, improved) = (c, ys, true);
+                            break;
+                        }
+                    }
+                }
+                if !improved {
+                    step[j] *= std::f64::consts::FRAC_1_SQRT_2;
+                }
+            }
+        }
+        Ok(xs)
+    }
+}
+
 /// Tunes both joints on `plant` (see the module doc); `baseline` are the gains to compare with
-/// (the thesis' lab gains) and hold joint 1 while joint 2 is tuned.
+/// (the thesis' lab gains) and hold joint 1 while joint 2 is tuned. With a `reference` (the
+/// scene's path, timed), the tracking stage then follows it as closely as the step specs allow.
 ///
 /// # Errors
-/// The runs' errors ([`run`]).
-pub fn tune(arm: &Arm, plant: &PlantParams, spec: &TuneSpec, baseline: [PidParams; 2]) -> Result<Tuned> {
+/// A [`TuneSpec::noise_command_fraction`] that is not positive, or the runs' errors ([`run`]).
+pub fn tune(
+    arm: &Arm,
+    plant: &PlantParams,
+    spec: &TuneSpec,
+    baseline: [PidParams; 2],
+    reference: Option<&Trajectory>,
+) -> Result<Tuned> {
+    twolink_kin::param::positive("tune.noise_command_fraction", spec.noise_command_fraction)?;
     let model = PlantModel::of(arm, plant);
     let limit = if model.command_limit.is_finite() { model.command_limit } else { baseline[0].output_max };
     let variants = plant_variants(plant, spec.variation);
+    let noise_step_rad = noise_step_rad(plant);
     let mut tuned = baseline;
-    let mut out: Vec<JointTune> = Vec::with_capacity(2);
+    let mut problems: Vec<Problem<'_>> = Vec::with_capacity(2);
+    let mut xs = [[0.0; 6]; 2];
+    let mut worst: Vec<Worst> = Vec::with_capacity(2);
+    let mut step_params = baseline;
     for j in [1, 0] {
         let mut problem = Problem {
             arm,
@@ -397,6 +624,7 @@ pub fn tune(arm: &Arm, plant: &PlantParams, spec: &TuneSpec, baseline: [PidParam
             spec,
             other: tuned[1 - j],
             output_limit: limit,
+            noise_gain_max: spec.noise_command_fraction * limit / noise_step_rad[j],
             plants: vec![*plant],
             evaluations: 0,
             cache: HashMap::new(),
@@ -412,39 +640,99 @@ pub fn tune(arm: &Arm, plant: &PlantParams, spec: &TuneSpec, baseline: [PidParam
         let w = 8.0 / spec.settling_s[j];
         let k = model.torque_per_unit_nm[j];
         let p0 = inertia * w * w / k;
-        let x0 = [p0.ln(), (p0 * w / 5.0).ln(), (2.0 * inertia * w / k).ln(), 100f64.ln(), 1.0, 0.0];
-        let mut x = problem.search(x0)?;
-        let mut params = params_of(&x, limit);
-        let mut worst = worst_case(&mut problem, &variants, params)?;
-        if worst.0[0].1 > spec.robust_overshoot_pct {
-            problem.plants.extend(worst.0.iter().take(3).map(|(i, _)| variants[*i].1));
-            x = problem.search(x)?;
-            params = params_of(&x, limit);
-            worst = worst_case(&mut problem, &variants, params)?;
+        let mut x0 = [p0.ln(), (p0 * w / 5.0).ln(), (2.0 * inertia * w / k).ln(), 100f64.ln(), 1.0, 0.0];
+        // into the noise bound: the filter first, down to N = 10, then all three gains
+        while problem.too_noisy(&x0) && x0[3] > 10f64.ln() + 1e-9 {
+            x0[3] = (x0[3] - std::f64::consts::LN_2).max(10f64.ln());
         }
+        while problem.too_noisy(&x0) {
+            for g in &mut x0[..3] {
+                *g -= std::f64::consts::LN_2;
+            }
+        }
+        let mut x = problem.search(x0)?;
+        let mut w = worst_case(&mut problem, &variants, params_of(&x, limit))?;
+        if w.0[0].1 > spec.robust_overshoot_pct {
+            problem.plants.extend(w.0.iter().take(3).map(|(i, _)| variants[*i].1));
+            x = problem.search(x)?;
+            w = worst_case(&mut problem, &variants, params_of(&x, limit))?;
+        }
+        tuned[j] = params_of(&x, limit);
+        step_params[j] = tuned[j];
+        xs[j] = x;
+        problems.push(problem);
+        worst.push(w);
+    }
+    problems.reverse();
+    worst.reverse();
+    let mut problems: [Problem<'_>; 2] = problems.try_into().unwrap_or_else(|_| unreachable!("two joints"));
+    if let Some(reference) = reference {
+        // the tracking stage from both step optima (module doc)
+        let robust_max_pct = [0, 1].map(|j| spec.robust_overshoot_pct.max(worst[j].0[0].1));
+        let mut tracking = Tracking {
+            problems: &mut problems,
+            reference,
+            scale_rad: [1.0; 2],
+            cache: HashMap::new(),
+            evaluated: 0,
+            variants: &variants,
+            robust_max_pct,
+        };
+        let e0 = tracking.path_errors(tuned, f64::INFINITY)?;
+        tracking.scale_rad = e0.map(|e| e.max(1e-9));
+        let ys = tracking.search(xs)?;
+        if ys != xs {
+            // each accepted point kept its joint robust with the other joint's gains then;
+            // checked again with both final
+            let gains = [0, 1].map(|j| params_of(&ys[j], limit));
+            let mut w = Vec::with_capacity(2);
+            for (j, problem) in problems.iter_mut().enumerate() {
+                problem.other = gains[1 - j];
+                w.push(worst_case(problem, &variants, gains[j])?);
+            }
+            if (0..2).all(|j| w[j].0[0].1 <= robust_max_pct[j]) {
+                (xs, tuned, worst) = (ys, gains, w);
+            }
+        }
+    }
+    let mut joints = Vec::with_capacity(2);
+    for (j, (mut problem, w)) in problems.into_iter().zip(worst).enumerate() {
+        problem.other = tuned[1 - j];
+        let params = params_of(&xs[j], limit);
         let metrics = problem.metrics(plant, params)?.into();
         let baseline_metrics = problem.metrics(plant, baseline[j])?.into();
-        let (i, _) = worst.0[0];
-        out.push(JointTune {
+        let (i, _) = w.0[0];
+        joints.push(JointTune {
             params,
+            step_params: step_params[j],
             metrics,
             baseline: baseline_metrics,
-            worst: WorstCase { variant: variants[i].0.clone(), metrics: worst.1 },
+            worst: WorstCase { variant: variants[i].0.clone(), metrics: w.1 },
             evaluations: problem.evaluations,
         });
-        tuned[j] = params;
     }
-    let (j2, j1) = (out.remove(0), out.remove(0));
+    let [j1, j2]: [JointTune; 2] = joints.try_into().unwrap_or_else(|_| unreachable!("two joints"));
     Ok(Tuned { joints: [j1, j2], spec: *spec })
 }
 
+/// The step of the measurement each joint's controller sees, radians: an encoder count, or
+/// three standard deviations of the noise without an encoder (0 for an exact measurement).
+fn noise_step_rad(plant: &PlantParams) -> [f64; 2] {
+    let count = plant.encoder.map_or([0.0; 2], |e| e.resolution_rad());
+    let noise = plant.noise.map_or([0.0; 2], |n| n.std_rad.map(|s| 3.0 * s));
+    std::array::from_fn(|j| if count[j] > 0.0 { count[j] } else { noise[j] })
+}
+
+/// The variants of the robustness check sorted by overshoot (worst first, `(index, overshoot
+/// percent)`), and the worst one's metrics.
+type Worst = (Vec<(usize, f64)>, StepSummary);
+
 /// The variants sorted by overshoot (worst first), and the worst one's metrics.
-#[allow(clippy::type_complexity)]
 fn worst_case(
     problem: &mut Problem<'_>,
     variants: &[(String, PlantParams)],
     params: PidParams,
-) -> Result<(Vec<(usize, f64)>, StepSummary)> {
+) -> Result<Worst> {
     let mut all = Vec::with_capacity(variants.len());
     let mut metrics = Vec::with_capacity(variants.len());
     for (i, (_, v)) in variants.iter().enumerate() {

@@ -167,3 +167,53 @@ fn step_test_matches_a_hand_built_step_run() {
     assert!(a.samples.iter().all(|s| s.command[1] == 0.0));
     let _ = FRAC_PI_2;
 }
+
+/// The tuner on the lab plant (one solver sub-step, to keep the test short) with the thesis'
+/// test path: what it reports is what an independent step test measures, the reported specs and
+/// the noise bound hold, and the tracking stage follows the path at least as well as the step
+/// optimum it started from.
+#[test]
+fn tuned_gains_keep_their_specs_and_follow_the_path_at_least_as_well() {
+    use twolink_sim::{TuneSpec, tracking, tune};
+    let arm = Arm::lab();
+    let plant = PlantParams { substeps: 1, ..PlantParams::lab() };
+    let spec = TuneSpec::default();
+    let baseline = [PidParams::lab(0), PidParams::lab(1)];
+    let path = excitation();
+    let tuned = tune(&arm, &plant, &spec, baseline, Some(&path)).unwrap();
+    let gains = tuned.params();
+    let count_rad = std::f64::consts::TAU / 22_800.0;
+    for j in 0..2 {
+        let t = &tuned.joints[j];
+        let run = step_test(
+            &arm,
+            &plant,
+            j,
+            spec.step_rad[j],
+            gains,
+            Other::Held,
+            (2.5 * spec.settling_s[j]).max(2.0),
+        )
+        .unwrap();
+        let m = run.step_metrics(j, 0.0, spec.step_rad[j]).unwrap();
+        assert_eq!(m.overshoot_pct, t.metrics.overshoot_pct, "joint {}", j + 1);
+        assert_eq!(m.settling_time_2pct_s, t.metrics.settling_time_2pct_s, "joint {}", j + 1);
+        assert!(m.overshoot_pct <= spec.overshoot_pct, "joint {}: {m:?}", j + 1);
+        assert!(m.settling_time_2pct_s.is_some_and(|s| s <= spec.settling_s[j]), "joint {}: {m:?}", j + 1);
+        assert!(t.worst.metrics.overshoot_pct <= spec.robust_overshoot_pct, "joint {}: {:?}", j + 1, t.worst);
+        let k = t.params;
+        let swing = (k.p + k.d * k.n) * count_rad;
+        assert!(
+            swing <= spec.noise_command_fraction * k.output_max * (1.0 + 1e-12),
+            "joint {}: {swing}",
+            j + 1
+        );
+    }
+    let step = [tuned.joints[0].step_params, tuned.joints[1].step_params];
+    let after = tracking(&arm, &plant, &path, gains, false).unwrap().max_abs_rad;
+    let before = tracking(&arm, &plant, &path, step, false).unwrap().max_abs_rad;
+    assert!(
+        after[0] / before[0] + after[1] / before[1] <= 2.0 + 1e-9,
+        "tracking stage: {after:?} rad against the step optimum's {before:?}"
+    );
+}
