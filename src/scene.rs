@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use twolink_cspace::{CSpaceParams, CSpaceSpec, ObstacleSpec, Obstacles};
 use twolink_ctrl::{ControlSpec, PidParams, TrajectorySpec};
+use twolink_kin::param::FieldOf;
 use twolink_kin::{Arm, ArmSpec};
 use twolink_sim::{PlantParams, PlantPreset, PlantSpec};
 

@@ -1,7 +1,7 @@
 //! The errors of `twolink-ctrl`: invalid scene-file values, unusable waypoints or responses, and
 //! samples that break a limit.
 
-use twolink_kin::param::ParamError;
+use twolink_kin::param::{FieldOf, ParamError};
 
 /// The quantity a limit applies to, in [`Error::SampleBeyondLimits`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,13 +81,9 @@ pub enum Error {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl Error {
-    /// The scene-file field the error is about, when it is about one (`control.p[1]`,
-    /// `trajectory.rate_hz`).
-    pub fn field(&self) -> Option<&str> {
-        match self {
-            Error::Param(p) => Some(p.field()),
-            _ => None,
-        }
+/// The field of an [`Error::Param`] (`e.field()`: `control.p[1]`).
+impl FieldOf for Error {
+    fn param_error(&self) -> Option<&ParamError> {
+        if let Error::Param(p) = self { Some(p) } else { None }
     }
 }

@@ -54,6 +54,31 @@ impl ParamError {
     }
 }
 
+/// An error that may be about one parameter: the one way to ask it for the field (`e.field()`),
+/// for the crates whose errors wrap a [`ParamError`] (ctrl's, sim's).
+///
+/// # Examples
+/// ```
+/// use twolink_kin::param::{FieldOf, ParamError, finite};
+/// struct Wrapped(ParamError);
+/// impl FieldOf for Wrapped {
+///     fn param_error(&self) -> Option<&ParamError> {
+///         Some(&self.0)
+///     }
+/// }
+/// let e = Wrapped(finite("control.p[1]", f64::NAN).unwrap_err());
+/// assert_eq!(e.field(), Some("control.p[1]"));
+/// ```
+pub trait FieldOf {
+    /// The [`ParamError`] inside, when the error is about one parameter.
+    fn param_error(&self) -> Option<&ParamError>;
+
+    /// The scene-file field the error is about, when it is about one.
+    fn field(&self) -> Option<&str> {
+        self.param_error().map(ParamError::field)
+    }
+}
+
 /// `value` if it is finite.
 ///
 /// # Errors

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use twolink_kin::param::ParamError;
+use twolink_kin::param::{FieldOf, ParamError};
 
 /// Everything that can go wrong in `twolink-sim`.
 #[derive(Debug, thiserror::Error)]
@@ -57,13 +57,9 @@ pub enum Error {
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl Error {
-    /// The scene-file field the error is about, when it is about one (`plant.step_s`,
-    /// `plant.friction.breakaway_nm[0]`).
-    pub fn field(&self) -> Option<&str> {
-        match self {
-            Error::Param(p) => Some(p.field()),
-            _ => None,
-        }
+/// The field of an [`Error::Param`] (`e.field()`: `plant.step_s`).
+impl FieldOf for Error {
+    fn param_error(&self) -> Option<&ParamError> {
+        if let Error::Param(p) = self { Some(p) } else { None }
     }
 }
