@@ -185,7 +185,10 @@ fn check_run(out: &Path, k: usize, run: &twolink::RunSummary, samples: usize) {
     for t in twolink::sim::Topic::ALL.map(|t| t.name()) {
         assert!(counts.get(t).is_some_and(|&n| n > 0), "topic {t} missing: {counts:?}");
     }
-    assert_eq!(counts["/joint_states"], samples, "one joint state per step");
+    // the default rates: /control every 4th step, /joint_states every 10th (t = 0 included)
+    let o = twolink::sim::LogOptions::default();
+    assert_eq!(counts["/control"], samples.div_ceil(o.signals_every as usize), "{counts:?}");
+    assert_eq!(counts["/joint_states"], samples.div_ceil(o.frames_every as usize), "{counts:?}");
     png_size(&out.join(format!("tracking_{k}.png")));
 }
 

@@ -77,5 +77,7 @@ def test_run_log_reads_back(out, summary):
             if channel.topic == "/joint_states" and counts[channel.topic] == 1:
                 assert schema.name == "foxglove.JointStates"
                 assert len(JointStates.FromString(message.data).joints) == 2
-    assert counts["/joint_states"] == samples
-    assert {"/reference", "/pid", "/tip", "/tf", "/arm", "/scene", "/cspace", "/cspace/marks"} <= counts.keys()
+    # the default rates: /control every 4th step, /joint_states and /tf every 10th (t = 0 included)
+    assert counts["/control"] == -(-samples // 4)
+    assert counts["/joint_states"] == counts["/tf"] == -(-samples // 10)
+    assert {"/arm", "/scene", "/tip_paths", "/cspace", "/cspace/marks"} <= counts.keys()

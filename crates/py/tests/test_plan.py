@@ -70,7 +70,7 @@ def test_run_logs_read_back(run):
     with open(out / "run_0.mcap", "rb") as f:
         s = make_reader(f).get_summary()
     topics = {c.topic for c in s.channels.values()}
-    assert {"/joint_states", "/reference", "/pid", "/tip", "/tf", "/arm"} <= topics
+    assert {"/control", "/joint_states", "/tf", "/arm"} <= topics
     assert summary["queries"][0]["run"]["plant"] == "ideal"
 
 

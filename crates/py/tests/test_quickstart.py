@@ -21,7 +21,8 @@ def test_quickstart_runs(tmp_path):
     # actually made (its measured angles) must stay clear as well
     assert "measured motion collision-free: True" in out
     with open(tmp_path / "run.mcap", "rb") as f:
-        assert make_reader(f).get_summary().statistics.message_count > 10_000
+        # a 10 s run at 1 kHz: 2501 /control, 1001 /joint_states and /tf, the scene and trails
+        assert make_reader(f).get_summary().statistics.message_count > 4_000
 
 
 def test_readme_python_example_runs(tmp_path):

@@ -72,10 +72,12 @@ def test_mcap_log_reads_back(tmp_path, short):
                 assert [j.name for j in js.joints] == ["joint1", "joint2"]
                 positions.append([j.position for j in js.joints])
     rows = len(run["t_s"])
-    assert counts["/joint_states"] == counts["/joint_states/measured"] == counts["/reference"] == rows
-    assert counts["/tf"] == rows // 10 + 1
+    # the default rates: /control every 4th step, /joint_states and /tf every 10th (t = 0 included)
+    assert counts["/control"] == -(-rows // 4)
+    assert counts["/joint_states"] == counts["/tf"] == -(-rows // 10)
     assert summary.statistics.message_count == sum(counts.values())
-    np.testing.assert_allclose(np.array(positions), np.column_stack([run["q1_true_rad"], run["q2_true_rad"]]), atol=1e-12)
+    true = np.column_stack([run["q1_true_rad"], run["q2_true_rad"]])[::10]
+    np.testing.assert_allclose(np.array(positions), true, atol=1e-12)
 
 
 def test_simulate_errors(tmp_path, short):

@@ -1,6 +1,6 @@
-//! The messages of a run log: the derived ones (their protobuf schemas are generated beside the
-//! structs by the Foxglove SDK's `#[derive(Encode)]`, named `<lowercase>.<Name>` by it) and the
-//! builders of the well-known ones (`foxglove.SceneUpdate`, `foxglove.FrameTransforms`,
+//! The messages of a run log: the derived one, [`ControlState`] (its protobuf schema is generated
+//! beside the struct by the Foxglove SDK's `#[derive(Encode)]`, named `<lowercase>.<Name>` by it),
+//! and the builders of the well-known ones (`foxglove.SceneUpdate`, `foxglove.FrameTransforms`,
 //! `foxglove.RawImage`, `foxglove.ImageAnnotations`), in the conventions Foxglove's 3-D, Plot and
 //! Image panels read.
 //!
@@ -18,13 +18,30 @@ use twolink_kin::{Arm, JointPos, Point2, Vector2};
 
 use crate::scene::{LogScene, ObstacleShape, SceneObstacle};
 
-/// `pidstate.PidState` (derived): both joints' 2-DOF PID terms, output and saturation, the
-/// feed-forward and the command sent to the plant, per control step. Index 0 is joint 1.
+/// `controlstate.ControlState` (derived): one control step of both joints in one message, what
+/// the closed loop computed: the true state and motor torque, the encoder reading, the reference,
+/// the 2-DOF PID terms, output and saturation, the feed-forward and the command sent to the plant,
+/// and the tip from the true, measured and reference angles. Index 0 is joint 1; every field plots
+/// in Foxglove's Plot panel by its path (`/control.q_rad[0]`, `/control.tip_error_m`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Encode)]
-pub struct PidState {
+pub struct ControlState {
     /// Sample time (simulated).
     pub timestamp: Timestamp,
-    /// Whether each joint is under control (an uncontrolled joint logs zeros).
+    /// True joint angles, radians.
+    pub q_rad: [f64; 2],
+    /// True joint velocities, rad/s.
+    pub qd_rad_s: [f64; 2],
+    /// Motor torques applied over the step, N·m.
+    pub torque_nm: [f64; 2],
+    /// What the encoders read, radians.
+    pub measured_rad: [f64; 2],
+    /// Reference angles, radians.
+    pub reference_rad: [f64; 2],
+    /// Reference velocities, rad/s.
+    pub reference_rad_s: [f64; 2],
+    /// Reference accelerations, rad/s².
+    pub reference_rad_s2: [f64; 2],
+    /// Whether each joint is under control (an uncontrolled joint logs zero terms).
     pub controlled: [bool; 2],
     /// Error `r − y` (reference − measured angle), radians.
     pub error_rad: [f64; 2],
@@ -42,22 +59,14 @@ pub struct PidState {
     pub feedforward_nm: [f64; 2],
     /// Commands sent to the plant (drive units with a drive, N·m without).
     pub command: [f64; 2],
-}
-
-/// `tipstate.TipState` (derived): the tip in the world frame from the true, measured and
-/// reference joint angles, and the distance of the true tip from the reference tip.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Encode)]
-pub struct TipState {
-    /// Sample time (simulated).
-    pub timestamp: Timestamp,
-    /// FK of the true joint angles, metres.
-    pub position_m: Point3,
+    /// FK of the true joint angles (world frame, `z = 0`), metres.
+    pub tip_m: Point3,
     /// FK of the measured joint angles, metres.
-    pub measured_m: Point3,
+    pub tip_measured_m: Point3,
     /// FK of the reference joint angles, metres.
-    pub reference_m: Point3,
-    /// `|position − reference|`, metres.
-    pub error_m: f64,
+    pub tip_reference_m: Point3,
+    /// `|tip − reference tip|`, metres.
+    pub tip_error_m: f64,
 }
 
 /// Simulated time as a Foxglove timestamp.

@@ -1,25 +1,27 @@
 //! Run logs in MCAP, written with the Foxglove SDK (the `foxglove` crate): protobuf messages of
-//! Foxglove's well-known schemas and two derived ones, log and publish times in nanoseconds of
-//! *simulated* time, chunked and zstd-compressed.
+//! Foxglove's well-known schemas and one derived one, log and publish times in nanoseconds of
+//! *simulated* time, chunked and zstd-compressed (level 1).
 //!
 //! The topics are the [`Topic`] enum; each row of the table below is one `topics!` line, which
 //! names the topic, its channel and its message type (whose schema is generated beside the type:
 //! by the SDK for `foxglove.*`, by `#[derive(Encode)]` in [`crate::foxglove`] for the derived
-//! ones).
+//! one).
 //!
 //! | topic | message | when |
 //! |---|---|---|
-//! | `/joint_states` | `foxglove.JointStates` | true angle, velocity, motor torque; every `signals_every` steps |
-//! | `/joint_states/measured` | `foxglove.JointStates` | what the encoders read (position) |
-//! | `/reference` | `foxglove.JointStates` | the reference angle, velocity, acceleration |
-//! | `/pid` | `pidstate.PidState` | error, P/I/D terms, output, saturation, feed-forward, command |
-//! | `/tip` | `tipstate.TipState` | the true, measured and reference tip, world frame |
+//! | `/control` | `controlstate.ControlState` | one control step: true angle, velocity, motor torque, encoder reading, reference angle/velocity/acceleration, error, P/I/D terms, output, saturation, feed-forward, command, the true/measured/reference tip and the tip error; every `signals_every` steps |
+//! | `/joint_states` | `foxglove.JointStates` | true angle, velocity, motor torque; every `frames_every` steps |
 //! | `/tf` | `foxglove.FrameTransforms` | `world → link1 → link2 → tip`; every `frames_every` steps |
 //! | `/arm` | `foxglove.SceneUpdate` | the base and the links, frame-locked to `/tf`; at t = 0 |
 //! | `/scene` | `foxglove.SceneUpdate` | obstacles, margins, reach annulus, planned path, reference tip path; at t = 0 |
 //! | `/tip_paths` | `foxglove.SceneUpdate` | the measured tip path so far; every `scene_every` steps |
 //! | `/cspace` | `foxglove.RawImage` | the C-space grid (q1 right, q2 up); at t = 0 |
 //! | `/cspace/marks` | `foxglove.ImageAnnotations` | the current and reference configuration, the planned path and the measured trail over the image; every `scene_every` steps |
+//!
+//! The log is for replay and plots: by default the signals are written at 250 Hz and the frames
+//! at 100 Hz of a 1 kHz loop (`signals_every: 1` logs every step, at several times the cost;
+//! docs/control.md, "Speed"); every step of a run is in its `trajectory_<k>.csv`, which is what
+//! identification (`plan identify`, `twolink.identify`) reads.
 //!
 //! Metadata: `twolink` (the arm, the joints, the time base, the C-space axes) and, with a scene,
 //! `scene` (its source, its obstacles, its TOML), which is also attached as `scene.toml`.
@@ -44,7 +46,7 @@ use foxglove::messages::{
 use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions, McapWriterHandle};
 use twolink_kin::{Arm, JointPos, Point2};
 
-use crate::foxglove::{self as fx, PidState, TipState, about_z, point, timestamp};
+use crate::foxglove::{self as fx, ControlState, about_z, point, timestamp};
 use crate::scene::{CSpaceImage, LogScene};
 use crate::{Error, Result, RunSample};
 use twolink_kin::param::ParamError;
@@ -64,11 +66,10 @@ pub enum LogCompression {
 pub struct LogOptions {
     /// Chunk compression.
     pub compression: LogCompression,
-    /// Write the signal topics (`/joint_states`, `/joint_states/measured`, `/reference`, `/pid`,
-    /// `/tip`) every this many steps (default 1: every step).
+    /// Write `/control` every this many steps (default 4: 250 Hz at 1 kHz; 1 for every step).
     pub signals_every: u32,
-    /// Write `/tf` and add a point to the tip and C-space trails every this many steps (default
-    /// 10: 100 Hz at 1 kHz).
+    /// Write `/joint_states` and `/tf` and add a point to the tip and C-space trails every this
+    /// many steps (default 10: 100 Hz at 1 kHz).
     pub frames_every: u32,
     /// Write `/tip_paths` and `/cspace/marks` every this many steps (default 100: 10 Hz at 1 kHz).
     pub scene_every: u32,
@@ -76,7 +77,7 @@ pub struct LogOptions {
 
 impl Default for LogOptions {
     fn default() -> Self {
-        Self { compression: LogCompression::Zstd, signals_every: 1, frames_every: 10, scene_every: 100 }
+        Self { compression: LogCompression::Zstd, signals_every: 4, frames_every: 10, scene_every: 100 }
     }
 }
 
@@ -123,16 +124,10 @@ macro_rules! topics {
 }
 
 topics! {
+    /// `/control` (`controlstate.ControlState`): one control step, everything the loop computed.
+    Control => control: ControlState = "/control",
     /// `/joint_states` (`foxglove.JointStates`): the true angles, velocities and motor torques.
     JointStates => joint_states: JointStates = "/joint_states",
-    /// `/joint_states/measured` (`foxglove.JointStates`): the encoder readings (position only).
-    MeasuredJointStates => measured: JointStates = "/joint_states/measured",
-    /// `/reference` (`foxglove.JointStates`): the reference angle, velocity and acceleration.
-    Reference => reference: JointStates = "/reference",
-    /// `/pid` (`pidstate.PidState`): the controllers' terms, outputs and commands.
-    Pid => pid: PidState = "/pid",
-    /// `/tip` (`tipstate.TipState`): the true, measured and reference tip.
-    Tip => tip: TipState = "/tip",
     /// `/tf` (`foxglove.FrameTransforms`): `world → link1 → link2 → tip`.
     Tf => tf: FrameTransforms = "/tf",
     /// `/arm` (`foxglove.SceneUpdate`): the base and the link bodies.
@@ -232,6 +227,9 @@ impl ImageFrame {
     }
 }
 
+/// The zstd level of the chunks.
+const ZSTD_LEVEL: u32 = 1;
+
 /// The tip travel between two points of the measured tip trail, metres.
 const TRAIL_STEP_M: f64 = 1e-3;
 /// The travel between two points of the C-space trail, image pixels.
@@ -256,8 +254,6 @@ pub struct McapLog {
     time_range_ns: Option<(u64, u64)>,
     // the per-step messages, kept to be refilled (no allocation per step)
     true_js: JointStates,
-    measured_js: JointStates,
-    reference_js: JointStates,
     tf: FrameTransforms,
     // the trails: the measured tip path (world) and configurations (image pixels)
     tip_trail: Vec<Point2>,
@@ -351,6 +347,9 @@ impl McapLog {
             })
             // compress on the simulating thread: the machine's other cores are not ours
             .compression_threads(0)
+            // zstd level 1 rather than the default 3: about a third less compression time per
+            // step for files about 5 % larger (docs/control.md, "Speed")
+            .compression_level(ZSTD_LEVEL)
             .profile("");
         let ctx = Context::new();
         let handle = ctx.mcap_writer_with_options(options).create(tracked);
@@ -368,8 +367,6 @@ impl McapLog {
             steps: 0,
             time_range_ns: None,
             true_js: joints(JOINT_NAMES),
-            measured_js: joints(JOINT_NAMES),
-            reference_js: joints(JOINT_NAMES),
             tf: FrameTransforms {
                 transforms: [("world", "link1"), ("link1", "link2"), ("link2", "tip")]
                     .map(|(parent, child)| FrameTransform {
@@ -510,8 +507,8 @@ impl McapLog {
         self.check_io()
     }
 
-    /// Writes one step of a run: the signal topics every `signals_every` steps, `/tf` every
-    /// `frames_every`, the trails every `scene_every` (all on the first step).
+    /// Writes one step of a run: `/control` every `signals_every` steps, `/joint_states` and `/tf`
+    /// every `frames_every`, the trails every `scene_every` (all on the first step).
     ///
     /// # Errors
     /// [`Error::Io`] if a write to the file has failed (checked every `scene_every` steps).
@@ -521,25 +518,19 @@ impl McapLog {
         let k = self.steps;
         self.steps += 1;
         let (counts, range) = (&mut self.counts, &mut self.time_range_ns);
+        let r = &s.reference;
         if k.is_multiple_of(u64::from(self.opts.signals_every)) {
-            let r = &s.reference;
-            set_joints(&mut self.true_js, ts, |j, js| {
-                js.position = Some(s.q[j]);
-                js.velocity = Some(s.qd[j]);
-                js.effort = Some(s.torque_nm[j]);
-            });
-            put(counts, range, Topic::JointStates, &self.ch.joint_states, &self.true_js, t_ns);
-            set_joints(&mut self.measured_js, ts, |j, js| js.position = Some(s.measured[j]));
-            put(counts, range, Topic::MeasuredJointStates, &self.ch.measured, &self.measured_js, t_ns);
-            set_joints(&mut self.reference_js, ts, |j, js| {
-                js.position = Some(r.q[j]);
-                js.velocity = Some(r.qd[j]);
-                js.acceleration = Some(r.qdd[j]);
-            });
-            put(counts, range, Topic::Reference, &self.ch.reference, &self.reference_js, t_ns);
             let f = &s.feedback;
-            let pid = PidState {
+            let reference_tip = self.arm.tip(r.q);
+            let state = ControlState {
                 timestamp: ts,
+                q_rad: [s.q.q1, s.q.q2],
+                qd_rad_s: [s.qd.x, s.qd.y],
+                torque_nm: [s.torque_nm.x, s.torque_nm.y],
+                measured_rad: [s.measured.q1, s.measured.q2],
+                reference_rad: [r.q.q1, r.q.q2],
+                reference_rad_s: [r.qd.x, r.qd.y],
+                reference_rad_s2: [r.qdd.x, r.qdd.y],
                 controlled: self.controlled,
                 error_rad: [r.q.q1 - s.measured.q1, r.q.q2 - s.measured.q2],
                 p: [f[0].p, f[1].p],
@@ -549,20 +540,21 @@ impl McapLog {
                 saturated: [f[0].saturated, f[1].saturated],
                 feedforward_nm: [s.feedforward_nm.x, s.feedforward_nm.y],
                 command: s.command,
+                tip_m: point(s.tip_m, 0.0),
+                tip_measured_m: point(self.arm.tip(s.measured), 0.0),
+                tip_reference_m: point(reference_tip, 0.0),
+                tip_error_m: (s.tip_m - reference_tip).norm(),
             };
-            put(counts, range, Topic::Pid, &self.ch.pid, &pid, t_ns);
-            let reference_tip = self.arm.tip(r.q);
-            let tip = TipState {
-                timestamp: ts,
-                position_m: point(s.tip_m, 0.0),
-                measured_m: point(self.arm.tip(s.measured), 0.0),
-                reference_m: point(reference_tip, 0.0),
-                error_m: (s.tip_m - reference_tip).norm(),
-            };
-            put(counts, range, Topic::Tip, &self.ch.tip, &tip, t_ns);
+            put(counts, range, Topic::Control, &self.ch.control, &state, t_ns);
         }
         self.last = Some((t_ns, s.measured, s.reference.q));
         if k.is_multiple_of(u64::from(self.opts.frames_every)) {
+            set_joints(&mut self.true_js, ts, |j, js| {
+                js.position = Some(s.q[j]);
+                js.velocity = Some(s.qd[j]);
+                js.effort = Some(s.torque_nm[j]);
+            });
+            put(counts, range, Topic::JointStates, &self.ch.joint_states, &self.true_js, t_ns);
             let (a1, a2) = (self.arm.a1(), self.arm.a2());
             for (tf, (x, theta)) in
                 self.tf.transforms.iter_mut().zip([(0.0, s.q.q1), (a1, s.q.q2), (a2, 0.0)])

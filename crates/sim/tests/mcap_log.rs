@@ -88,6 +88,21 @@ fn double(b: &[u8], number: u32) -> Option<f64> {
     })
 }
 
+/// A repeated double field, packed (one length-delimited field) or not (one fixed64 each).
+fn doubles(b: &[u8], number: u32) -> Vec<f64> {
+    let mut out = Vec::new();
+    for (n, f) in fields(b) {
+        match (n == number, f) {
+            (true, Field::Fixed64(v)) => out.push(f64::from_bits(v)),
+            (true, Field::Bytes(s)) => {
+                out.extend(s.chunks(8).map(|c| f64::from_bits(u64::from_le_bytes(c.try_into().unwrap()))))
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
 fn string(b: &[u8], number: u32) -> Option<String> {
     sub(b, number).first().map(|s| String::from_utf8(s.to_vec()).unwrap())
 }
@@ -117,16 +132,15 @@ fn log_reads_back_with_channels_schemas_counts_and_monotonic_times() {
     let summary = log.finish().unwrap();
     assert!(path.exists() && !dir.path().join("run_0.mcap.partial").exists());
     let rows = out.samples.len() as u64; // 1001
+    let every = |n: u32| rows.div_ceil(u64::from(n));
+    let o = LogOptions::default();
     for (topic, n) in [
-        (Topic::JointStates, rows),
-        (Topic::MeasuredJointStates, rows),
-        (Topic::Reference, rows),
-        (Topic::Pid, rows),
-        (Topic::Tip, rows),
-        (Topic::Tf, 101),
+        (Topic::Control, every(o.signals_every)),
+        (Topic::JointStates, every(o.frames_every)),
+        (Topic::Tf, every(o.frames_every)),
         (Topic::Arm, 1),
         (Topic::Scene, 2),
-        (Topic::TipPaths, 11),
+        (Topic::TipPaths, every(o.scene_every)),
         (Topic::CSpace, 0),
         (Topic::CSpaceMarks, 0),
     ] {
@@ -136,7 +150,7 @@ fn log_reads_back_with_channels_schemas_counts_and_monotonic_times() {
     let bytes = std::fs::read(&path).unwrap();
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut last_time: BTreeMap<String, u64> = BTreeMap::new();
-    let mut k = 0;
+    let (mut k, mut c) = (0, 0);
     for message in mcap::MessageStream::new(&bytes).unwrap() {
         let m = message.unwrap();
         let topic = m.channel.topic.clone();
@@ -158,10 +172,36 @@ fn log_reads_back_with_channels_schemas_counts_and_monotonic_times() {
             }
         }
         assert_eq!(m.log_time, m.publish_time);
+        if topic == "/control" {
+            // controlstate.ControlState, fields numbered in declaration order: the logged sample
+            // of every `signals_every`-th step, bit for bit
+            let s = &out.samples[c * o.signals_every as usize];
+            assert_eq!(stamp_ns(sub(&m.data, 1)[0]), m.log_time);
+            let r = &s.reference;
+            for (number, want) in [
+                (2, [s.q.q1, s.q.q2]),
+                (3, [s.qd.x, s.qd.y]),
+                (4, [s.torque_nm.x, s.torque_nm.y]),
+                (5, [s.measured.q1, s.measured.q2]),
+                (6, [r.q.q1, r.q.q2]),
+                (7, [r.qd.x, r.qd.y]),
+                (8, [r.qdd.x, r.qdd.y]),
+                (10, [r.q.q1 - s.measured.q1, r.q.q2 - s.measured.q2]),
+                (14, [s.feedback[0].u, s.feedback[1].u]),
+                (17, s.command),
+            ] {
+                assert_eq!(doubles(&m.data, number), want, "field {number} at step {}", c);
+            }
+            // tip_m = 18 (foxglove.Point3: x = 1, y = 2; proto3 leaves out a zero)
+            let tip = sub(&m.data, 18)[0];
+            let xy = (double(tip, 1).unwrap_or(0.0), double(tip, 2).unwrap_or(0.0));
+            assert_eq!(xy, (s.tip_m.x, s.tip_m.y));
+            c += 1;
+        }
         if topic == "/joint_states" {
             // foxglove.JointStates: timestamp = 1, joints = 2 (name 1, position 2, velocity 3,
-            // effort 5): the logged sample, bit for bit
-            let s = &out.samples[k];
+            // effort 5): the logged sample of every `frames_every`-th step, bit for bit
+            let s = &out.samples[k * o.frames_every as usize];
             assert_eq!(stamp_ns(sub(&m.data, 1)[0]), m.log_time);
             let js = sub(&m.data, 2);
             assert_eq!(js.len(), 2);
@@ -176,11 +216,12 @@ fn log_reads_back_with_channels_schemas_counts_and_monotonic_times() {
         last_time.insert(topic.clone(), m.log_time);
         *counts.entry(topic).or_default() += 1;
     }
-    assert_eq!(k, out.samples.len());
+    assert_eq!((c as u64, k as u64), (every(o.signals_every), every(o.frames_every)));
     for t in Topic::ALL {
         assert_eq!(counts.get(t.name()).copied().unwrap_or(0), summary.count(t), "{t:?}");
     }
     // log times are simulated nanoseconds: the last row is t = 1 s
+    assert_eq!(last_time["/control"], 1_000_000_000);
     assert_eq!(last_time["/joint_states"], 1_000_000_000);
 
     let index = mcap::Summary::read(&bytes).unwrap().unwrap();
@@ -197,12 +238,15 @@ fn frames_compose_to_the_forward_kinematics() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.mcap");
     let arm = Arm::sim();
-    let mut log =
-        McapLog::create(&path, &arm, &LogOptions { frames_every: 1, ..LogOptions::default() }).unwrap();
+    let every_step = LogOptions { frames_every: 1, signals_every: 1, ..LogOptions::default() };
+    let mut log = McapLog::create(&path, &arm, &every_step).unwrap();
     let joints = [JointControl::Pid(PidParams::sim(0)), JointControl::Pid(PidParams::sim(1))];
     let opts = RunOptions { duration_s: 0.5, ..RunOptions::default() };
     let out = run(&arm, &PlantParams::ideal(), &reference(), joints, &opts, Some(&mut log)).unwrap();
-    log.finish().unwrap();
+    let summary = log.finish().unwrap();
+    // the full rate on request: one /control and one /joint_states per step
+    let rows = out.samples.len() as u64;
+    assert_eq!((summary.count(Topic::Control), summary.count(Topic::JointStates)), (rows, rows));
     let bytes = std::fs::read(&path).unwrap();
     let mut k = 0;
     for message in mcap::MessageStream::new(&bytes).unwrap() {
@@ -338,4 +382,40 @@ fn an_unfinished_log_leaves_no_file() {
     let e = McapLog::create_with_scene(&path, &Arm::sim(), &scene, &LogOptions::default()).unwrap_err();
     assert_eq!(e.to_string(), "scene.cspace.free: 5 bytes for a 2 × 3 grid");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn the_layout_names_topics_and_fields_the_log_has() {
+    // docs/foxglove-layout.json: every plotted path and every 3-D or image topic is in the log
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/foxglove-layout.json");
+    let layout: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let names: Vec<&str> = Topic::ALL.iter().map(|t| t.name()).collect();
+    let control = <twolink_sim::foxglove::ControlState as foxglove::Encode>::get_schema().unwrap();
+    let mut seen = 0;
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        for p in panel["paths"].as_array().into_iter().flatten() {
+            let value = p["value"].as_str().unwrap();
+            let (topic, field) = value.split_once('.').unwrap();
+            assert!(names.contains(&topic), "{id}: {value}");
+            let field = field.split(['[', '.']).next().unwrap();
+            // the field is declared in the topic's schema (its descriptor holds the field names)
+            assert_eq!(topic, "/control", "{id}: {value}");
+            assert!(control.data.windows(field.len()).any(|w| w == field.as_bytes()), "{id}: {value}");
+            seen += 1;
+        }
+        for topic in panel["topics"].as_object().into_iter().flat_map(|t| t.keys()) {
+            assert!(names.contains(&topic.as_str()), "{id}: {topic}");
+            seen += 1;
+        }
+        let image = &panel["imageMode"];
+        for topic in image["imageTopic"]
+            .as_str()
+            .into_iter()
+            .chain(image["annotations"].as_object().into_iter().flat_map(|a| a.keys().map(String::as_str)))
+        {
+            assert!(names.contains(&topic), "{id}: {topic}");
+            seen += 1;
+        }
+    }
+    assert!(seen > 10, "{seen} paths and topics checked");
 }

@@ -1,5 +1,5 @@
 """Reads twolink's MCAP run logs back with the Python `mcap` package, decoding every message
-through the official Foxglove schemas (`foxglove-schemas-protobuf`) and the derived ones through
+through the official Foxglove schemas (`foxglove-schemas-protobuf`) and the derived one through
 the schema in the file (`mcap-protobuf-support`).
 
 Two logs, both from binaries `cargo test` built (`cargo test --no-run` at the workspace root
@@ -31,6 +31,14 @@ REPO = pathlib.Path(__file__).resolve().parents[4]
 TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "debug"
 DURATION_S = 2.0
 ROWS = int(DURATION_S * 1000) + 1  # t = 0 .. 2 s inclusive
+# the default LogOptions: /control every 4 steps, /joint_states and /tf every 10, the trails every 100
+SIGNALS_EVERY, FRAMES_EVERY, SCENE_EVERY = 4, 10, 100
+
+
+def every(n):
+    """Messages of a topic written on steps 0, n, 2n, ... of ROWS steps."""
+    return -(-ROWS // n)
+
 
 OFFICIAL = {
     "foxglove.JointStates": JointStates,
@@ -42,15 +50,12 @@ OFFICIAL = {
 
 # topic: (schema, messages in the 2 s log of the arm alone)
 EXPECTED = {
-    "/joint_states": ("foxglove.JointStates", ROWS),
-    "/joint_states/measured": ("foxglove.JointStates", ROWS),
-    "/reference": ("foxglove.JointStates", ROWS),
-    "/pid": ("pidstate.PidState", ROWS),
-    "/tip": ("tipstate.TipState", ROWS),
-    "/tf": ("foxglove.FrameTransforms", ROWS // 10 + 1),
+    "/control": ("controlstate.ControlState", every(SIGNALS_EVERY)),
+    "/joint_states": ("foxglove.JointStates", every(FRAMES_EVERY)),
+    "/tf": ("foxglove.FrameTransforms", every(FRAMES_EVERY)),
     "/arm": ("foxglove.SceneUpdate", 1),
     "/scene": ("foxglove.SceneUpdate", 2),  # the reach annulus, then the reference tip path
-    "/tip_paths": ("foxglove.SceneUpdate", ROWS // 100 + 1),
+    "/tip_paths": ("foxglove.SceneUpdate", every(SCENE_EVERY)),
 }
 
 
@@ -126,10 +131,6 @@ def test_message_counts(log):
     assert summary.statistics.message_count == sum(counts.values())
 
 
-def stamp_ns(decoded):
-    return decoded.timestamp.seconds * 1_000_000_000 + decoded.timestamp.nanos
-
-
 def test_log_times_are_simulated_nanoseconds_and_monotonic(log):
     path, _ = log
     _, messages = read_all(path)
@@ -142,11 +143,14 @@ def test_log_times_are_simulated_nanoseconds_and_monotonic(log):
             # the static /scene has two messages at t = 0; everything else moves on
             assert t > prev or (channel.topic == "/scene" and t == prev == 0)
         last[channel.topic] = t
-        if channel.topic in ("/joint_states", "/pid", "/tip"):
-            assert stamp_ns(decoded) == t
-    assert last["/joint_states"] == int(DURATION_S * 1e9)
-    times = [m.log_time for _, c, m, _ in messages if c.topic == "/joint_states"]
-    assert times[:3] == [0, 1_000_000, 2_000_000]
+        if channel.topic in ("/control", "/joint_states", "/tf"):
+            stamp = decoded.transforms[0].timestamp if channel.topic == "/tf" else decoded.timestamp
+            assert stamp.seconds * 1_000_000_000 + stamp.nanos == t
+    assert last["/control"] == last["/joint_states"] == int(DURATION_S * 1e9)
+    # one control step is 1 ms of simulated time
+    for topic, n in (("/control", SIGNALS_EVERY), ("/joint_states", FRAMES_EVERY)):
+        times = [m.log_time for _, c, m, _ in messages if c.topic == topic]
+        assert times[:3] == [0, n * 1_000_000, 2 * n * 1_000_000]
 
 
 def test_payloads_decode_to_what_the_run_computed(log):
@@ -158,12 +162,23 @@ def test_payloads_decode_to_what_the_run_computed(log):
     js = first["/joint_states"]
     assert [j.name for j in js.joints] == ["joint1", "joint2"]
     assert all(j.HasField("position") and j.HasField("velocity") and j.HasField("effort") for j in js.joints)
-    measured = first["/joint_states/measured"]
-    assert all(j.HasField("position") and not j.HasField("velocity") for j in measured.joints)
-    reference = first["/reference"]
-    assert all(j.HasField("acceleration") for j in reference.joints)
-    pid = first["/pid"]
-    assert list(pid.controlled) == [True, True] and len(pid.p) == len(pid.output) == 2
+    control = first["/control"]
+    assert list(control.controlled) == [True, True]
+    for field in ("q_rad", "qd_rad_s", "torque_nm", "measured_rad", "reference_rad", "reference_rad_s",
+                  "reference_rad_s2", "error_rad", "p", "i", "d", "output", "saturated", "feedforward_nm", "command"):
+        assert len(getattr(control, field)) == 2, field
+    # /joint_states is the true state of the /control message of the same step (every 20th step
+    # has both)
+    same_step = {m.log_time: d for _, c, m, d in messages if c.topic == "/control"}
+    both = 0
+    for _, c, m, d in messages:
+        if c.topic == "/joint_states" and m.log_time in same_step:
+            ctl = same_step[m.log_time]
+            assert [j.position for j in d.joints] == list(ctl.q_rad)
+            assert [j.velocity for j in d.joints] == list(ctl.qd_rad_s)
+            assert [j.effort for j in d.joints] == list(ctl.torque_nm)
+            both += 1
+    assert both == -(-ROWS // 20)
     tf = first["/tf"].transforms
     assert [(t.parent_frame_id, t.child_frame_id) for t in tf] == [
         ("world", "link1"),
@@ -172,14 +187,19 @@ def test_payloads_decode_to_what_the_run_computed(log):
     ]
     q = tf[0].rotation
     assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1.0) < 1e-12
-    # the lab arm: a1 = 0.45 m, a2 = 0.30 m; /tip is FK of /joint_states, to rounding
+    # the lab arm: a1 = 0.45 m, a2 = 0.30 m; the tips of /control are FK of its angles, to rounding
     assert tf[1].translation.x == 0.45 and tf[2].translation.x == 0.30
-    last_js = [d for _, c, _, d in messages if c.topic == "/joint_states"][-1]
-    last_tip = [d for _, c, _, d in messages if c.topic == "/tip"][-1]
-    q1, q2 = (j.position for j in last_js.joints)
-    x = 0.45 * math.cos(q1) + 0.30 * math.cos(q1 + q2)
-    y = 0.45 * math.sin(q1) + 0.30 * math.sin(q1 + q2)
-    assert abs(last_tip.position_m.x - x) < 1e-12 and abs(last_tip.position_m.y - y) < 1e-12
+    last = [d for _, c, _, d in messages if c.topic == "/control"][-1]
+
+    def fk(q1, q2):
+        return 0.45 * math.cos(q1) + 0.30 * math.cos(q1 + q2), 0.45 * math.sin(q1) + 0.30 * math.sin(q1 + q2)
+
+    for tip, angles in ((last.tip_m, last.q_rad), (last.tip_measured_m, last.measured_rad),
+                        (last.tip_reference_m, last.reference_rad)):
+        x, y = fk(*angles)
+        assert abs(tip.x - x) < 1e-12 and abs(tip.y - y) < 1e-12
+    rx, ry = fk(*last.reference_rad)
+    assert abs(last.tip_error_m - math.hypot(last.tip_m.x - rx, last.tip_m.y - ry)) < 1e-12
     arm = {e.id: e for e in first["/arm"].entities}
     assert set(arm) == {"base", "link1", "link2"} and arm["link1"].frame_locked
 
