@@ -31,14 +31,16 @@
 //! **Tracking.** Steps alone favour derivative-on-measurement (`c = 0`) and a setpoint weight
 //! `b < 1`, which make a joint lag a moving reference by about `D·(1 − c)·q̇ / P`. Given the
 //! scene's path (timed as the scene times it), a second pattern search starts from both joints'
-//! step optima and moves either joint's six coordinates, or its three gains together, each joint
-//! with its own step size. It minimises `Σ_j e_j / e_j⁰`, `e_j` being joint j's largest
+//! step optima (or from them with `c = 1`, or `b = c = 1`, on both joints, when that is better)
+//! and moves either joint's six coordinates, or its three gains together, each joint with its own
+//! step size. It minimises `Σ_j e_j / e_j⁰`, `e_j` being joint j's largest
 //! `|reference − true angle|` along the path up to the motion's end plus the settling goal, and
 //! `e_j⁰` its value at the start. A point must keep both joints' nominal steps within the
 //! overshoot and settling goals, each joint held by the other's gains at that point. An
 //! improvement is taken only when every variant of the moved joint stays within the robust goal;
 //! a variant that breaks it joins that joint's step checks. The path run stops once the sum
-//! reaches the best so far, and the stage judges at most 100 points.
+//! reaches the best so far, and the stage judges at most 24 points (each a path run and two step
+//! tests: `plan tune` stays within 30 s).
 //!
 //! Joint 2 is tuned first (with joint 1 held by the baseline gains), then joint 1 with joint 2
 //! held by its tuned gains.
@@ -464,7 +466,7 @@ fn moved(x: &[f64; 6], i: usize, sign: f64, step: f64) -> Option<[f64; 6]> {
 }
 
 /// The most points the tracking stage judges ([`Tracking::search`]).
-const TRACKING_EVALUATIONS: usize = 100;
+const TRACKING_EVALUATIONS: usize = 24;
 
 /// The tracking stage (module doc): both joints' search points, moved together, and what it
 /// needs to judge them.
@@ -555,6 +557,29 @@ impl Tracking<'_, '_> {
         problem.plants.push(self.variants[i].1);
         self.cache.clear();
         Ok(false)
+    }
+
+    /// The search's start: the step optima `xs`, or the same with derivative on the error
+    /// (`c = 1`), or with both setpoint weights at 1 (`b = c = 1`) on both joints, whichever
+    /// follows the path best while keeping the step specs and both joints robust.
+    fn start(&mut self, xs: [[f64; 6]; 2]) -> Result<[[f64; 6]; 2]> {
+        let mut best = (self.cost(&xs, f64::INFINITY)?, xs);
+        for weights in [&[5][..], &[4, 5][..]] {
+            let mut ys = xs;
+            for y in &mut ys {
+                for &i in weights {
+                    y[i] = 1.0;
+                }
+            }
+            if ys == best.1 {
+                continue;
+            }
+            let c = self.cost(&ys, best.0)?;
+            if c < best.0 && self.robust(0, &ys)? && self.robust(1, &ys)? {
+                best = (c, ys);
+            }
+        }
+        Ok(best.1)
     }
 
     /// Pattern search over both points from `xs`: rounds of every move of [`moved`] on one
@@ -680,7 +705,8 @@ pub fn tune(
         };
         let e0 = tracking.path_errors(tuned, f64::INFINITY)?;
         tracking.scale_rad = e0.map(|e| e.max(1e-9));
-        let ys = tracking.search(xs)?;
+        let start = tracking.start(xs)?;
+        let ys = tracking.search(start)?;
         if ys != xs {
             // each accepted point kept its joint robust with the other joint's gains then;
             // checked again with both final
