@@ -173,7 +173,7 @@ pub fn identify<'py>(
 /// 2 % settling within `settling_s` (default 1.5 s for joint 1, 1.0 s for joint 2), checked for
 /// robustness with every plant parameter ±30 %. `scene_or_plant` is a scene file path, a
 /// `Scene`, `"lab"`, `"ideal"` or a `[plant]` dict (then the built-in default scene's path is
-/// the tracking check). With `out_dir`, also writes `control.toml`, `tune.json` and the
+/// the path of the tracking stage and check). With `out_dir`, also writes `control.toml`, `tune.json` and the
 /// step-response figures there, as `plan tune`. Returns `tune.json` as a dict plus
 /// `control_toml` (the `[control]` table). The GIL is released meanwhile.
 #[pyfunction]
