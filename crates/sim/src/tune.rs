@@ -336,34 +336,23 @@ impl Problem<'_> {
     fn cost_bounded(&mut self, x: &[f64; 6], limit: f64) -> Result<f64> {
         let p = params_of(x, self.output_limit);
         let (j, spec) = (self.joint, *self.spec);
-        let target = spec.step_rad[j];
         let duration = test_duration_s(&spec, j);
         let plants = self.plants.clone();
         let mut c = 0.0;
         for (k, plant) in plants.iter().enumerate() {
             let nominal = k == 0;
             let base = c;
-            let mut bound = ResponseBound::new(target);
-            let mut stopped = false;
             // every term of the cost only grows with the record: its value on the samples so
             // far is a lower bound of the final one
-            let go_on = |s: &RunSample| {
-                bound.push(s.t_s, s.measured[j]);
+            let beyond = |b: &ResponseBound| {
                 let lower = if nominal {
-                    base + nominal_cost(&spec, j, bound.settling_at_least_s, bound.overshoot_pct(), bound.iae)
+                    nominal_cost(&spec, j, b.settling_at_least_s, b.overshoot_pct(), b.iae)
                 } else {
-                    base + variant_cost(&spec, bound.overshoot_pct())
+                    variant_cost(&spec, b.overshoot_pct())
                 };
-                stopped = lower >= limit;
-                !stopped
+                base + lower >= limit
             };
-            self.evaluations += 1;
-            let run =
-                step_test_while(self.arm, plant, j, target, self.gains(p), Other::Held, duration, go_on)?;
-            if stopped {
-                return Ok(f64::INFINITY);
-            }
-            let m = run.step_metrics(j, 0.0, target)?;
+            let Some(m) = self.step_until(plant, p, beyond)? else { return Ok(f64::INFINITY) };
             if nominal {
                 let settle = m.settling_time_2pct_s.unwrap_or(2.0 * duration);
                 c += nominal_cost(&spec, j, settle, m.overshoot_pct, m.iae);
@@ -372,6 +361,28 @@ impl Problem<'_> {
             }
         }
         Ok(c)
+    }
+
+    /// The joint's step test of `p` on `plant`, or `None` as soon as `stop` says of the record
+    /// so far ([`ResponseBound`]) that the result cannot be used.
+    fn step_until(
+        &mut self,
+        plant: &PlantParams,
+        p: PidParams,
+        mut stop: impl FnMut(&ResponseBound) -> bool,
+    ) -> Result<Option<StepMetrics>> {
+        let (j, target) = (self.joint, self.spec.step_rad[self.joint]);
+        let mut bound = ResponseBound::new(target);
+        let mut stopped = false;
+        let go_on = |s: &RunSample| {
+            bound.push(s.t_s, s.measured[j]);
+            stopped = stop(&bound);
+            !stopped
+        };
+        self.evaluations += 1;
+        let duration = test_duration_s(self.spec, j);
+        let run = step_test_while(self.arm, plant, j, target, self.gains(p), Other::Held, duration, go_on)?;
+        if stopped { Ok(None) } else { Ok(Some(run.step_metrics(j, 0.0, target)?)) }
     }
 
     /// Whether `x`'s high-frequency gain `P + D·N` passes one measurement step to the command as
@@ -386,29 +397,15 @@ impl Problem<'_> {
     /// search has taken in. Each run stops as soon as its record breaks them.
     fn keeps_step_specs(&mut self, p: PidParams) -> Result<bool> {
         let (j, spec) = (self.joint, *self.spec);
-        let target = spec.step_rad[j];
-        let duration = test_duration_s(&spec, j);
-        let plants = self.plants.clone();
-        for (k, plant) in plants.iter().enumerate() {
+        for (k, plant) in self.plants.clone().iter().enumerate() {
             let (overshoot_max, settle_max) = if k == 0 {
                 (spec.overshoot_pct, spec.settling_s[j])
             } else {
                 (spec.robust_overshoot_pct, f64::INFINITY)
             };
-            let mut bound = ResponseBound::new(target);
-            let mut broken = false;
-            let go_on = |s: &RunSample| {
-                bound.push(s.t_s, s.measured[j]);
-                broken = bound.overshoot_pct() > overshoot_max || bound.settling_at_least_s > settle_max;
-                !broken
-            };
-            self.evaluations += 1;
-            let run =
-                step_test_while(self.arm, plant, j, target, self.gains(p), Other::Held, duration, go_on)?;
-            if broken {
-                return Ok(false);
-            }
-            let m = run.step_metrics(j, 0.0, target)?;
+            let broken =
+                |b: &ResponseBound| b.overshoot_pct() > overshoot_max || b.settling_at_least_s > settle_max;
+            let Some(m) = self.step_until(plant, p, broken)? else { return Ok(false) };
             let settled = k > 0 || m.settling_time_2pct_s.is_some_and(|t| t <= settle_max);
             if m.overshoot_pct > overshoot_max || !settled {
                 return Ok(false);
