@@ -2,7 +2,10 @@
 //! verified, shortcut path with `method = "direct"` (the exact checker built from the scene, no
 //! roadmap, no grid; RRT-Connect, exact shortcutting, the grid planner only when the draws run
 //! out), as `cold/direct/<scene>/<k>`; and the many-query answer per scene, C-space + roadmap
-//! (1000 nodes, K = 15) + every query (A*, grid fallback, shortcut), as `cold/multi/<scene>`.
+//! (1000 nodes, K = 15) + every query (A*, grid fallback, shortcut), as `cold/multi/<scene>`;
+//! and the grid planner's search on its own (`plan_grid` without shortcutting: the jump-point
+//! search, the merged runs and the exact check of the result) on a C-space built before the
+//! timing, as `grid/<scene>/<k>` for every query it solves.
 //! Scenes are parsed outside the timing. Single-threaded, fixed seeds.
 //! `cargo bench --bench cold -- --quick`.
 
@@ -74,6 +77,16 @@ fn bench(c: &mut Criterion) {
             });
         }
         c.bench_function(&format!("cold/multi/{name}"), |b| b.iter(|| multi(black_box(&scene), &queries)));
+        let cs = CSpace::build(&scene.arm, &scene.obstacles, &scene.cspace).expect("C-space");
+        let metric = scene.spec.roadmap.params().map(|p| p.metric).unwrap_or_default();
+        let grid = SearchParams { shortcut: false, ..SearchParams::default() };
+        for (k, &(s, g)) in queries.iter().enumerate() {
+            if plan_grid(&cs, &metric, s, g, &grid).is_ok() {
+                c.bench_function(&format!("grid/{name}/{k}"), |b| {
+                    b.iter(|| plan_grid(black_box(&cs), &metric, s, g, &grid).is_ok())
+                });
+            }
+        }
     }
 }
 

@@ -198,6 +198,19 @@ impl CSpace {
         self.grid.cell_of(q).is_some_and(|[i, j]| self.grid.is_free_cell(i, j))
     }
 
+    /// The free cells as bits, row by row: row `i` is `words[i·w .. (i + 1)·w]` with `w` the
+    /// second value, cell `(i, j)` bit `j % 64` of its word `j / 64` (set when free; the bits past
+    /// the last column are clear). For searches that scan runs of cells a word at a time.
+    pub fn free_bits_by_row(&self) -> (&[u64], usize) {
+        self.grid.row_words()
+    }
+
+    /// The same bits column by column: column `j` is `words[j·w .. (j + 1)·w]`, cell `(i, j)` bit
+    /// `i % 64` of its word `i / 64`.
+    pub fn free_bits_by_column(&self) -> (&[u64], usize) {
+        self.grid.column_words()
+    }
+
     /// True when cell `(i, j)` exists and is free.
     #[inline]
     pub fn is_free_cell(&self, i: usize, j: usize) -> bool {

@@ -79,6 +79,16 @@ impl Grid {
         }
     }
 
+    /// The bits by rows and the words per row.
+    pub fn row_words(&self) -> (&[u64], usize) {
+        (&self.bits, self.words_per_row)
+    }
+
+    /// The transposed bits by columns and the words per column (made by [`Grid::finish`]).
+    pub fn column_words(&self) -> (&[u64], usize) {
+        (&self.cols, self.words_per_col)
+    }
+
     #[inline]
     pub fn is_free_cell(&self, i: usize, j: usize) -> bool {
         (self.bits[i * self.words_per_row + j / 64] >> (j % 64)) & 1 == 1

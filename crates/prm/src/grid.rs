@@ -232,6 +232,12 @@ struct Scratch {
     g: Vec<f64>,
     parent: Vec<u32>,
     closed: Vec<u32>,
+    /// `now` on the cells that see the goal (a jump stops on them)
+    mark: Vec<u32>,
+    /// The free cells by rows and by columns less the banned cells, for the jump-point search's
+    /// scans when cells are banned.
+    rows: Vec<u64>,
+    cols: Vec<u64>,
     now: u32,
     heap: std::collections::BinaryHeap<Open>,
 }
@@ -243,6 +249,15 @@ thread_local! {
 /// The optimal grid path (start, cell points with straight runs merged, goal), its cost, and the
 /// cells it passes, or `None` when the goal cannot be reached. Start and goal must be free;
 /// `banned` (sorted) cells are treated as blocked.
+///
+/// With the joint cost and without the band, the search is a jump-point search (Harabor and
+/// Grastien, with the rule that a diagonal cuts no corner): A* over the cells where a straight
+/// or diagonal run of free cells turns, found by scanning the runs instead of queueing every cell
+/// on them. It returns a path of the same cost as plain A* over every cell (moves of equal cost
+/// in another order are pruned, never a cheaper one; a unit test checks the costs against plain
+/// A* on random grids). Cells next to the clamped edge, and the cells that see the goal, end
+/// every jump and are expanded in all directions; the tip cost, whose moves differ in cost from
+/// cell to cell, and the band keep plain A*.
 pub(crate) fn grid_path(
     cspace: &CSpace,
     metric: &JointMetric,
@@ -252,6 +267,23 @@ pub(crate) fn grid_path(
     banned: &[usize],
     band: bool,
 ) -> Option<(Vec<JointPos>, f64, Vec<usize>)> {
+    let jumps = cost == Cost::Joint && !band;
+    grid_search(cspace, metric, cost, start, goal, banned, band, jumps)
+}
+
+/// [`grid_path`] with the jump-point search on (`jumps`, joint cost only) or off.
+#[allow(clippy::too_many_arguments)]
+fn grid_search(
+    cspace: &CSpace,
+    metric: &JointMetric,
+    cost: Cost,
+    start: JointPos,
+    goal: JointPos,
+    banned: &[usize],
+    band: bool,
+    jumps: bool,
+) -> Option<(Vec<JointPos>, f64, Vec<usize>)> {
+    debug_assert!(!jumps || (cost == Cost::Joint && !band));
     let arm = cspace.checker().arm();
     let [n1, n2] = cspace.shape();
     // cells from row m1 / column m2 on have their centres beyond the upper limit (see the module
@@ -322,18 +354,134 @@ pub(crate) fn grid_path(
             s.g = vec![0.0; cells + 1];
             s.parent = vec![0; cells + 1];
             s.closed = vec![0; cells + 1];
+            s.mark = vec![0; cells + 1];
             s.now = 0;
         }
         s.now = s.now.wrapping_add(1);
         if s.now == 0 {
             s.stamp.fill(0);
             s.closed.fill(0);
+            s.mark.fill(0);
             s.now = 1;
         }
         let now = s.now;
         const NONE: u32 = u32::MAX;
         s.heap.clear();
-        let Scratch { stamp, g, parent, closed, heap, .. } = s;
+        let Scratch { stamp, g, parent, closed, mark, rows, cols, heap, .. } = s;
+        for &(c, _) in &targets {
+            mark[c] = now;
+        }
+        let mark = &*mark;
+        let (rows, cols) = if jumps && banned.is_empty() {
+            let ((r, wr), (k, wc)) = (cspace.free_bits_by_row(), cspace.free_bits_by_column());
+            (Lines { bits: r, words: wr, count: n1 }, Lines { bits: k, words: wc, count: n2 })
+        } else if jumps {
+            // a copy without the banned cells
+            let ((r, wr), (k, wc)) = (cspace.free_bits_by_row(), cspace.free_bits_by_column());
+            rows.clear();
+            rows.extend_from_slice(r);
+            cols.clear();
+            cols.extend_from_slice(k);
+            for &c in banned {
+                let (i, j) = (c / n2, c % n2);
+                rows[i * wr + j / 64] &= !(1u64 << (j % 64));
+                cols[j * wc + i / 64] &= !(1u64 << (i % 64));
+            }
+            (Lines { bits: &rows[..], words: wr, count: n1 }, Lines { bits: &cols[..], words: wc, count: n2 })
+        } else {
+            (Lines::EMPTY, Lines::EMPTY)
+        };
+        // the cells that see the goal, and their bounding box [i0, i1, j0, j1]
+        let seen_cells: Vec<(isize, isize)> =
+            targets.iter().map(|t| ((t.0 / n2) as isize, (t.0 % n2) as isize)).collect();
+        let seen_box =
+            seen_cells.iter().fold([isize::MAX, isize::MIN, isize::MAX, isize::MIN], |b, &(i, j)| {
+                [b[0].min(i), b[1].max(i), b[2].min(j), b[3].max(j)]
+            });
+        // the jump-point search (`jumps`), on the cells whose 3 × 3 neighbourhood follows the
+        // axis / diagonal rule: `open` a free cell in the grid (not banned), `regular` a cell
+        // whose neighbours all lie in the usable cells, `stops` a cell a jump ends on
+        let open = |i: isize, j: isize| i >= 0 && j >= 0 && rows.bit(i as usize, j as usize);
+        let regular = |i: usize, j: usize| i + 2 < m1 && j + 2 < m2;
+        let stops = |i: isize, j: isize| {
+            let (a, b) = (i as usize, j as usize);
+            !regular(a, b) || mark[a * n2 + b] == now
+        };
+        // a straight jump from the regular cell (i, j) along (di, dj): the first cell with a
+        // forced neighbour (a free side cell whose cell behind is blocked), past the regular
+        // cells or seeing the goal, or None at a blocked cell (scanned a word at a time)
+        let straight = |i: isize, j: isize, di: isize, dj: isize| -> Option<(isize, isize)> {
+            let (line, across, at, from, up, limit) = if dj != 0 {
+                (&rows, i, j, j as usize, dj > 0, m2.saturating_sub(2))
+            } else {
+                (&cols, j, i, i as usize, di > 0, m1.saturating_sub(2))
+            };
+            let k = across as usize;
+            let sides = [k.checked_sub(1).map(|a| line.line(a)), line.get(k + 1)];
+            let end = scan(line.line(k), sides, from, up, limit);
+            // a cell that sees the goal before the end stops the jump first
+            let on_line = if dj != 0 {
+                (seen_box[0]..=seen_box[1]).contains(&i)
+            } else {
+                (seen_box[2]..=seen_box[3]).contains(&j)
+            };
+            if !on_line {
+                return match end {
+                    Run::Stop(p) => Some(if dj != 0 { (i, p as isize) } else { (p as isize, j) }),
+                    Run::Blocked(_) => None,
+                };
+            }
+            let seen = seen_cells
+                .iter()
+                .filter_map(|&(ti, tj)| {
+                    let (on, pos) = if dj != 0 { (ti == i, tj) } else { (tj == j, ti) };
+                    let ahead = if up { pos > at } else { pos < at };
+                    let before = match end {
+                        Run::Stop(p) => {
+                            if up {
+                                pos <= p as isize
+                            } else {
+                                pos >= p as isize
+                            }
+                        }
+                        Run::Blocked(p) => {
+                            if up {
+                                pos < p
+                            } else {
+                                pos > p
+                            }
+                        }
+                    };
+                    (on && ahead && before).then_some(pos)
+                })
+                .min_by_key(|&pos| (pos - at).abs());
+            let pos = match (seen, end) {
+                (Some(pos), _) => pos,
+                (None, Run::Stop(p)) => p as isize,
+                (None, Run::Blocked(_)) => return None,
+            };
+            Some(if dj != 0 { (i, pos) } else { (pos, j) })
+        };
+        // a jump from (i, j) along (di, dj) (a diagonal's first step checked by the caller): a
+        // diagonal stops where either straight jump from its cell finds a jump point
+        let jump = |mut i: isize, mut j: isize, di: isize, dj: isize| -> Option<(isize, isize)> {
+            if di == 0 || dj == 0 {
+                return straight(i, j, di, dj);
+            }
+            loop {
+                let (x, y) = (i + di, j + dj);
+                if !open(x, y) {
+                    return None;
+                }
+                if stops(x, y) || straight(x, y, di, 0).is_some() || straight(x, y, 0, dj).is_some() {
+                    return Some((x, y));
+                }
+                if !(open(x + di, y) && open(x, y + dj)) {
+                    return None;
+                }
+                (i, j) = (x, y);
+            }
+        };
         macro_rules! relax {
             ($v:expr, $gv:expr, $from:expr) => {{
                 let (v, gv): (usize, f64) = ($v, $gv);
@@ -363,6 +511,25 @@ pub(crate) fn grid_path(
                     nodes.push(x);
                 }
                 nodes.reverse();
+                if jumps {
+                    // a jump is a straight or diagonal run of cells: list them all
+                    let mut cells_of = Vec::with_capacity(nodes.len());
+                    for (k, &c) in nodes.iter().enumerate() {
+                        if k > 0 && c != goal_node {
+                            let (p, q) = (nodes[k - 1] as isize, c as isize);
+                            let w = n2 as isize;
+                            let (di, dj) = (q / w - p / w, q % w - p % w);
+                            let steps = di.abs().max(dj.abs());
+                            debug_assert!(di == 0 || dj == 0 || di.abs() == dj.abs());
+                            for s in 1..steps {
+                                cells_of
+                                    .push(((p / w + s * di.signum()) * w + p % w + s * dj.signum()) as usize);
+                            }
+                        }
+                        cells_of.push(c);
+                    }
+                    nodes = cells_of;
+                }
                 let mut path = vec![start];
                 path.extend(nodes.iter().filter(|&&c| c != goal_node).map(|&c| point(c)));
                 path.push(goal);
@@ -374,6 +541,103 @@ pub(crate) fn grid_path(
                 relax!(goal_node, gu + targets[k].1, cell);
             }
             let (i, j) = (c / n2, c % n2);
+            if jumps && regular(i, j) {
+                // the directions a jump-point search continues in from its parent's direction
+                // (Harabor and Grastien's pruning for moves that cut no corner): all eight from
+                // a source or from a cell next to the clamped edge
+                let p = parent[c];
+                let (ii, jj) = (i as isize, j as isize);
+                let d = if p == NONE || !regular(p as usize / n2, p as usize % n2) {
+                    (0, 0)
+                } else {
+                    let (pi, pj) = ((p as usize / n2) as isize, (p as usize % n2) as isize);
+                    ((ii - pi).signum(), (jj - pj).signum())
+                };
+                let mut dirs = [(0isize, 0isize); 8];
+                let mut nd = 0;
+                let mut add = |di: isize, dj: isize| {
+                    dirs[nd] = (di, dj);
+                    nd += 1;
+                };
+                match d {
+                    (0, 0) => {
+                        let (u, dn, r, l) =
+                            (open(ii + 1, jj), open(ii - 1, jj), open(ii, jj + 1), open(ii, jj - 1));
+                        for (ok, di, dj) in [(u, 1, 0), (dn, -1, 0), (r, 0, 1), (l, 0, -1)] {
+                            if ok {
+                                add(di, dj);
+                            }
+                        }
+                        for (ok, di, dj) in
+                            [(u && r, 1, 1), (u && l, 1, -1), (dn && r, -1, 1), (dn && l, -1, -1)]
+                        {
+                            if ok {
+                                add(di, dj);
+                            }
+                        }
+                    }
+                    (di, 0) => {
+                        let (next, r, l) = (open(ii + di, jj), open(ii, jj + 1), open(ii, jj - 1));
+                        if next {
+                            add(di, 0);
+                            if r {
+                                add(di, 1);
+                            }
+                            if l {
+                                add(di, -1);
+                            }
+                        }
+                        if r {
+                            add(0, 1);
+                        }
+                        if l {
+                            add(0, -1);
+                        }
+                    }
+                    (0, dj) => {
+                        let (next, u, dn) = (open(ii, jj + dj), open(ii + 1, jj), open(ii - 1, jj));
+                        if next {
+                            add(0, dj);
+                            if u {
+                                add(1, dj);
+                            }
+                            if dn {
+                                add(-1, dj);
+                            }
+                        }
+                        if u {
+                            add(1, 0);
+                        }
+                        if dn {
+                            add(-1, 0);
+                        }
+                    }
+                    (di, dj) => {
+                        let (a, b) = (open(ii + di, jj), open(ii, jj + dj));
+                        if a {
+                            add(di, 0);
+                        }
+                        if b {
+                            add(0, dj);
+                        }
+                        if a && b {
+                            add(di, dj);
+                        }
+                    }
+                }
+                for &(di, dj) in &dirs[..nd] {
+                    if let Some((x, y)) = jump(ii, jj, di, dj) {
+                        let k = (x - ii).abs().max((y - jj).abs()) as f64;
+                        let unit = match (di, dj) {
+                            (_, 0) => ax1,
+                            (0, _) => ax2,
+                            _ => diag,
+                        };
+                        relax!(x as usize * n2 + y as usize, gu + k * unit, cell);
+                    }
+                }
+                continue;
+            }
             if band {
                 // with the band: moves between free cells as below, any other move between
                 // free or band cells when the exact check keeps it BAND_CLEARANCE_M clear
@@ -451,6 +715,102 @@ pub(crate) fn grid_path(
         }
         None
     })
+}
+
+/// Lines of bits (the rows or the columns of the grid): line `k` is `bits[k·words ..
+/// (k + 1)·words]`, `count` lines.
+#[derive(Clone, Copy)]
+struct Lines<'a> {
+    bits: &'a [u64],
+    words: usize,
+    count: usize,
+}
+
+impl<'a> Lines<'a> {
+    const EMPTY: Lines<'static> = Lines { bits: &[], words: 0, count: 0 };
+
+    fn line(&self, k: usize) -> &'a [u64] {
+        &self.bits[k * self.words..(k + 1) * self.words]
+    }
+
+    fn get(&self, k: usize) -> Option<&'a [u64]> {
+        (k < self.count).then(|| self.line(k))
+    }
+
+    /// Bit `b` of line `k` (false outside).
+    fn bit(&self, k: usize, b: usize) -> bool {
+        k < self.count && b < self.words * 64 && (self.bits[k * self.words + b / 64] >> (b % 64)) & 1 == 1
+    }
+}
+
+/// Where a straight run of free cells along a line ends ([`scan`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Run {
+    /// At a free cell that is a jump point: a forced neighbour, or the scan's limit.
+    Stop(usize),
+    /// Before this blocked cell (−1: past the line's start).
+    Blocked(isize),
+}
+
+/// Scans the line `line` from cell `from` (exclusive) upwards (`up`) or downwards for the first
+/// cell that is blocked, or is free with a forced neighbour, or (upwards) reaches `limit`: a
+/// cell is forced when a side line (`sides`, `None` outside the grid: all blocked) is free beside
+/// it and blocked one cell behind. A word of 64 cells per step. Bits past the line's cells
+/// must be clear.
+fn scan(line: &[u64], sides: [Option<&[u64]>; 2], from: usize, up: bool, limit: usize) -> Run {
+    let word = |l: Option<&[u64]>, w: usize| l.and_then(|l| l.get(w)).copied().unwrap_or(0);
+    // side bit p free and its bit behind (p − 1 upwards, p + 1 downwards) blocked
+    let forced = |w: usize| -> u64 {
+        let mut f = 0;
+        for s in sides {
+            let cur = word(s, w);
+            let behind = if up {
+                (cur << 1) | if w > 0 { word(s, w - 1) >> 63 } else { 0 }
+            } else {
+                (cur >> 1) | (word(s, w + 1) << 63)
+            };
+            f |= cur & !behind;
+        }
+        f
+    };
+    if up {
+        let first = from + 1;
+        let mut w = first / 64;
+        let mut mask = !0u64 << (first % 64);
+        while w < line.len() {
+            let limit_mask = match limit.checked_sub(w * 64) {
+                Some(k) if k < 64 => !0u64 << k,
+                Some(_) => 0,
+                None => !0,
+            };
+            let blocked = !line[w];
+            let ev = (blocked | forced(w) | limit_mask) & mask;
+            if ev != 0 {
+                let p = w * 64 + ev.trailing_zeros() as usize;
+                return if blocked >> (p % 64) & 1 == 1 { Run::Blocked(p as isize) } else { Run::Stop(p) };
+            }
+            w += 1;
+            mask = !0;
+        }
+        Run::Blocked((line.len() * 64) as isize)
+    } else {
+        let Some(first) = from.checked_sub(1) else { return Run::Blocked(-1) };
+        let mut w = first / 64;
+        let mut mask = !0u64 >> (63 - first % 64);
+        loop {
+            let blocked = !line[w];
+            let ev = (blocked | forced(w)) & mask;
+            if ev != 0 {
+                let p = w * 64 + 63 - ev.leading_zeros() as usize;
+                return if blocked >> (p % 64) & 1 == 1 { Run::Blocked(p as isize) } else { Run::Stop(p) };
+            }
+            if w == 0 {
+                return Run::Blocked(-1);
+            }
+            w -= 1;
+            mask = !0;
+        }
+    }
 }
 
 /// True when the grid graph joins the free cells `(i, j)` and `(a, b)` (8-neighbours; `m` the
@@ -601,5 +961,155 @@ mod tests {
         assert!((p.joint_length_rad - total).abs() < 1e-9);
         let s = plan_grid(&cs, &m, a, b, &SearchParams::default()).unwrap();
         assert!(s.joint_length_rad <= total + 1e-12);
+    }
+
+    #[test]
+    fn jump_point_search_costs_what_plain_astar_costs() {
+        use rand::{RngExt, SeedableRng};
+        let arm = Arm::sim();
+        let m = JointMetric::new([1.0, 0.7]).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut compared, mut found, mut routed, mut cells) = (0, 0, 0, [0usize; 2]);
+        for scene in 0..24 {
+            let specs: Vec<ObstacleSpec> = (0..rng.random_range(3..11))
+                .map(|_| {
+                    let (a, r) = (rng.random_range(-3.2..3.2f64), rng.random_range(0.3..0.85));
+                    ObstacleSpec::Circle {
+                        name: None,
+                        center_m: [r * a.cos(), r * a.sin()],
+                        radius_m: rng.random_range(0.03..0.14),
+                    }
+                })
+                .collect();
+            let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+            // 3° and 7° leave clamped edge cells (they do not divide 350°), 2.5° does not
+            let deg = [3.0, 2.5, 7.0][scene % 3];
+            let params = CSpaceParams { resolution_rad: f64::to_radians(deg), ..Default::default() };
+            let cs = CSpace::build(&arm, &obstacles, &params).unwrap();
+            let [n1, n2] = cs.shape();
+            for k in 0..30 {
+                // every third query from the last two rows of cells (the clamped edge cells
+                // and their neighbours), where they are free
+                let (lo, hi) = (cs.limits().lo, cs.limits().hi);
+                let edge = k % 3 == 0;
+                let mut q = |edge: bool| {
+                    for _ in 0..200 {
+                        let q1 = if edge {
+                            hi.q1 - rng.random_range(0.0..2.0 * params.resolution_rad)
+                        } else {
+                            rng.random_range(lo.q1..=hi.q1)
+                        };
+                        let p = JointPos::new(q1, rng.random_range(lo.q2..=hi.q2));
+                        if cs.is_free(p) {
+                            return p;
+                        }
+                    }
+                    loop {
+                        let p =
+                            JointPos::new(rng.random_range(lo.q1..=hi.q1), rng.random_range(lo.q2..=hi.q2));
+                        if cs.is_free(p) {
+                            return p;
+                        }
+                    }
+                };
+                // a pair the straight segment cannot join, when one is found in a few draws
+                let (mut a, mut b) = (q(edge), q(false));
+                for _ in 0..20 {
+                    if !segment_ok(&cs, a, b) {
+                        break;
+                    }
+                    (a, b) = (q(edge), q(false));
+                }
+                // some free cells banned, as the repairs of a centre-tested grid ban them
+                let mut banned: Vec<usize> = (0..rng.random_range(0..40usize))
+                    .map(|_| rng.random_range(0..n1 * n2))
+                    .filter(|&c| cs.is_free_cell(c / n2, c % n2))
+                    .collect();
+                banned.sort_unstable();
+                banned.dedup();
+                let plain = grid_search(&cs, &m, Cost::Joint, a, b, &banned, false, false);
+                let jps = grid_search(&cs, &m, Cost::Joint, a, b, &banned, false, true);
+                compared += 1;
+                match (&plain, &jps) {
+                    (None, None) => {}
+                    (Some((_, cp, cells_p)), Some((path, cj, cells_j))) => {
+                        found += 1;
+                        assert!(
+                            (cp - cj).abs() <= 1e-9 * (1.0 + cp),
+                            "scene {scene} {a} → {b}: {cp} vs {cj}"
+                        );
+                        // the jump path lists every cell it passes: consecutive cells are neighbours
+                        assert!(cells_j.windows(2).all(|w| {
+                            let (x, y) = (w[0] / n2, w[0] % n2);
+                            let (u, v) = (w[1] / n2, w[1] % n2);
+                            x.abs_diff(u) <= 1 && y.abs_diff(v) <= 1 && w[0] != w[1]
+                        }));
+                        assert!(cells_j.iter().all(|c| banned.binary_search(c).is_err()));
+                        assert!(path.windows(2).all(|w| segment_ok(&cs, w[0], w[1])));
+                        cells[0] += cells_p.len();
+                        cells[1] += cells_j.len();
+                        routed += usize::from(!cells_j.is_empty());
+                    }
+                    _ => panic!(
+                        "scene {scene} {a} → {b}: plain {} vs jumps {}",
+                        plain.is_some(),
+                        jps.is_some()
+                    ),
+                }
+            }
+        }
+        assert_eq!(compared, 24 * 30);
+        // both outcomes are common, and most paths go through cells (not one straight segment)
+        assert!(found > compared / 4 && found < compared, "{found} of {compared}");
+        assert!(routed > found / 2 && cells[1] > 10 * routed, "{routed} of {found}, {cells:?}");
+    }
+
+    #[test]
+    fn scan_finds_the_first_event_cell_by_cell() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for case in 0..4000 {
+            let n = rng.random_range(1..200usize);
+            let words = n.div_ceil(64);
+            let density = rng.random_range(0.5..1.0f64);
+            let make = |rng: &mut rand_chacha::ChaCha8Rng| {
+                let mut v = vec![0u64; words];
+                for b in 0..n {
+                    if rng.random_bool(density) {
+                        v[b / 64] |= 1 << (b % 64);
+                    }
+                }
+                v
+            };
+            let line = make(&mut rng);
+            let (a, b) = (make(&mut rng), make(&mut rng));
+            let sides = [Some(&a[..]).filter(|_| case % 5 != 0), Some(&b[..]).filter(|_| case % 7 != 0)];
+            let from = rng.random_range(0..n);
+            let up = rng.random_bool(0.5);
+            let limit = rng.random_range(0..n + 2);
+            let bit = |l: Option<&[u64]>, p: isize| {
+                p >= 0 && (p as usize) < n && l.is_some_and(|l| l[p as usize / 64] >> (p % 64) & 1 == 1)
+            };
+            // the reference: one cell at a time
+            let d: isize = if up { 1 } else { -1 };
+            let mut p = from as isize;
+            let want = loop {
+                p += d;
+                if !bit(Some(&line), p) {
+                    break Run::Blocked(if up && p >= n as isize { (words * 64) as isize } else { p });
+                }
+                let forced = sides.iter().any(|&s| bit(s, p) && !bit(s, p - d));
+                if forced || (up && p as usize >= limit) {
+                    break Run::Stop(p as usize);
+                }
+            };
+            let got = scan(&line, sides, from, up, limit);
+            // a blocked end past the last cell is reported at the padded end: both mean "no stop"
+            let same = match (want, got) {
+                (Run::Blocked(w), Run::Blocked(g)) => w == g || (w >= n as isize && g >= n as isize),
+                _ => want == got,
+            };
+            assert!(same, "case {case}: n {n} from {from} up {up} limit {limit}: {want:?} vs {got:?}");
+        }
     }
 }
