@@ -25,13 +25,17 @@
 //!
 //! **Cells.** The same test at the cell's own size ([`BandResolver::cell_excluded`]) says which
 //! blocked cells keep less than `c` everywhere; a path that keeps `c` clear crosses only cells
-//! that are free or not excluded, from face to face. Those answers are kept in the C-space.
+//! that are free or not excluded, from face to face. Those answers are kept in the C-space, and so are the face-connected
+//! components of the kept cells ([`BandResolver::kept_component`]), each labelled by one flood
+//! when a query first reaches it.
 //!
 //! **Moves.** Two free squares that share a face are joined by the segment between their centres
 //! (it lies in the two); a free square and a free cell across a face through the foot of the
 //! square's centre on that face (each part lies in one free closed square or cell). Every such
 //! move is collision-free everywhere; `twolink-prm` searches them.
 
+use std::collections::VecDeque;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use twolink_kin::JointPos;
@@ -43,19 +47,42 @@ use crate::exact::{self, Bodies, EXACT_EPS_M, JOINT_BOX_EPS_RAD};
 pub const MAX_SUBDIVISION: usize = 128;
 
 /// Per-cell answers of the cell-size test, kept per C-space: 0 not yet asked, 1 kept (some
-/// configuration of the cell may keep the clearance), 2 excluded.
+/// configuration of the cell may keep the clearance), 2 excluded; and the components of the kept
+/// cells ([`BandResolver::kept_component`]), labelled a component at a time as they are asked.
 #[derive(Debug, Default)]
-pub(crate) struct CellClasses(Box<[AtomicU8]>);
+pub(crate) struct CellClasses {
+    classes: Box<[AtomicU8]>,
+    components: Mutex<Components>,
+}
+
+/// Per cell: 0 not yet labelled, else the label of its kept component; and the last label given.
+#[derive(Clone, Debug, Default)]
+struct Components {
+    labels: Vec<u32>,
+    last: u32,
+}
 
 impl CellClasses {
     pub(crate) fn new(n: usize) -> CellClasses {
-        CellClasses((0..n).map(|_| AtomicU8::new(0)).collect())
+        CellClasses {
+            classes: (0..n).map(|_| AtomicU8::new(0)).collect(),
+            components: Mutex::new(Components::default()),
+        }
+    }
+
+    /// The labels, also after a panic elsewhere left the lock poisoned (a flood writes whole
+    /// components or nothing a reader relies on: a cell's label is set once, to its component).
+    fn components(&self) -> std::sync::MutexGuard<'_, Components> {
+        self.components.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 
 impl Clone for CellClasses {
     fn clone(&self) -> CellClasses {
-        CellClasses(self.0.iter().map(|a| AtomicU8::new(a.load(Ordering::Relaxed))).collect())
+        CellClasses {
+            classes: self.classes.iter().map(|a| AtomicU8::new(a.load(Ordering::Relaxed))).collect(),
+            components: Mutex::new(self.components().clone()),
+        }
     }
 }
 
@@ -171,7 +198,7 @@ impl<'a> BandResolver<'a> {
             return false;
         }
         let c = i * cs.shape()[1] + j;
-        let slot = &cs.cell_classes().0[c];
+        let slot = &cs.cell_classes().classes[c];
         match slot.load(Ordering::Relaxed) {
             1 => false,
             2 => true,
@@ -181,6 +208,49 @@ impl<'a> BandResolver<'a> {
                 excluded
             }
         }
+    }
+
+    /// The component of cell `(i, j)` among the cells that are free or not excluded
+    /// ([`BandResolver::cell_excluded`]), joined by faces; `None` for an excluded cell. A path
+    /// that keeps the band's clearance crosses cells of one component only, from face to face.
+    /// Each component is labelled by one flood the first time one of its cells is asked, and kept
+    /// in the C-space, so the next query on it answers from the labels. Labels are only compared
+    /// for equality: their values depend on the order of the questions, the answers do not.
+    pub fn kept_component(&mut self, i: usize, j: usize) -> Option<u32> {
+        let cs = self.cs;
+        let [n1, n2] = cs.shape();
+        if i >= n1 || j >= n2 || self.cell_excluded(i, j) {
+            return None;
+        }
+        let mut comp = cs.cell_classes().components();
+        if comp.labels.is_empty() {
+            comp.labels = vec![0; n1 * n2];
+        }
+        let c = i * n2 + j;
+        if comp.labels[c] != 0 {
+            return Some(comp.labels[c]);
+        }
+        comp.last += 1;
+        let label = comp.last;
+        comp.labels[c] = label;
+        let mut queue = VecDeque::from([c]);
+        while let Some(c) = queue.pop_front() {
+            let (i, j) = (c / n2, c % n2);
+            let next = [
+                (i > 0).then(|| (i - 1, j)),
+                (i + 1 < n1).then(|| (i + 1, j)),
+                (j > 0).then(|| (i, j - 1)),
+                (j + 1 < n2).then(|| (i, j + 1)),
+            ];
+            for (a, b) in next.into_iter().flatten() {
+                let d = a * n2 + b;
+                if comp.labels[d] == 0 && !self.cell_excluded(a, b) {
+                    comp.labels[d] = label;
+                    queue.push_back(d);
+                }
+            }
+        }
+        Some(label)
     }
 
     /// The free squares of blocked cell `(i, j)` by rows, resolved on first use; `None` when it
@@ -380,5 +450,75 @@ mod tests {
             assert_eq!(again.cell_excluded(i, j), band.cell_excluded(i, j));
         }
         assert_eq!(again.evaluations(), 0);
+    }
+
+    /// The kept components against a union–find over every cell (faces joining two cells that
+    /// are not excluded), asked in two orders on two C-spaces of the same scene: the same cells
+    /// share a label in all three.
+    #[test]
+    fn kept_components_match_a_union_find_of_the_kept_cells() {
+        let arm = Arm::sim();
+        // a closed joint-space wall across q1 = 0, and workspace obstacles on both sides
+        let specs = [
+            ObstacleSpec::JointBox { name: None, min_rad: [-0.05, -3.2], max_rad: [0.05, 3.2] },
+            ObstacleSpec::Circle { name: None, center_m: [0.6, 0.0], radius_m: 0.05 },
+            ObstacleSpec::Rect { name: None, center_m: [0.0, 0.55], size_m: [0.2, 0.1], angle_deg: 17.0 },
+        ];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        let params = CSpaceParams { resolution_rad: 3f64.to_radians(), ..Default::default() };
+        let (cs, other) = (
+            CSpace::build(&arm, &obstacles, &params).unwrap(),
+            CSpace::build(&arm, &obstacles, &params).unwrap(),
+        );
+        let [n1, n2] = cs.shape();
+        let n = n1 * n2;
+        let mut band = cs.band_resolver();
+        let kept: Vec<bool> = (0..n).map(|c| !band.cell_excluded(c / n2, c % n2)).collect();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                x = p[x];
+            }
+            x
+        }
+        for c in 0..n {
+            let (i, j) = (c / n2, c % n2);
+            for d in [(i + 1 < n1).then(|| c + n2), (j + 1 < n2).then(|| c + 1)].into_iter().flatten() {
+                if kept[c] && kept[d] {
+                    let (a, b) = (find(&mut parent, c), find(&mut parent, d));
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        let roots: Vec<Option<usize>> = (0..n).map(|c| kept[c].then(|| find(&mut parent, c))).collect();
+        let forward: Vec<Option<u32>> = (0..n).map(|c| band.kept_component(c / n2, c % n2)).collect();
+        let mut other_band = other.band_resolver();
+        let mut backward: Vec<Option<u32>> =
+            (0..n).rev().map(|c| other_band.kept_component(c / n2, c % n2)).collect();
+        backward.reverse();
+        let mut distinct: Vec<usize> = roots.iter().flatten().copied().collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert!(distinct.len() >= 2, "the wall leaves at least two components");
+        // the same partition: each label maps to one root and back
+        let mut pairs = std::collections::BTreeSet::new();
+        for c in 0..n {
+            assert_eq!(forward[c].is_some(), kept[c], "cell {c}");
+            assert_eq!(backward[c].is_some(), kept[c], "cell {c}");
+            if let (Some(r), Some(f), Some(b)) = (roots[c], forward[c], backward[c]) {
+                pairs.insert((r, f, b));
+            }
+        }
+        assert_eq!(pairs.len(), distinct.len());
+        let unique = |key: fn(&(usize, u32, u32)) -> u64| {
+            let mut k: Vec<u64> = pairs.iter().map(key).collect();
+            k.sort_unstable();
+            k.dedup();
+            k.len()
+        };
+        assert_eq!(unique(|p| p.1 as u64), distinct.len());
+        assert_eq!(unique(|p| p.2 as u64), distinct.len());
+        // asked again: from the labels, no new flood
+        assert_eq!(band.kept_component(0, 0), forward[0]);
     }
 }

@@ -6,7 +6,9 @@
 //! keep the band's clearance) do not join the 5 × 5 cells around the start to those around the
 //! goal by faces, no path keeps that clearance beyond the 3 × 3 cells around its ends: its first
 //! cell beyond them lies in the start's block, and every cell it crosses until the goal's block
-//! keeps the clearance somewhere, so is not excluded. That answer is proven.
+//! keeps the clearance somewhere, so is not excluded. That answer is proven. The components of
+//! those cells are labelled once per C-space ([`BandResolver::kept_component`]), a component at
+//! a time as queries reach it, so a later query answers from the labels.
 //!
 //! **Else a search.** A weighted A* over the free cells (moves between them as in `grid.rs`) and
 //! the free squares of the blocked cells, resolved as the search reaches them, at most
@@ -213,40 +215,25 @@ fn near_cells(cspace: &CSpace, band: &mut BandResolver, q: JointPos) -> Vec<usiz
 }
 
 /// True when the cells that are free or not excluded ([`BandResolver::cell_excluded`]) join the
-/// 5 × 5 blocks of cells around `start` and `goal` by faces. When they do not, no path keeps the
-/// band's clearance outside the 3 × 3 cells around its ends: such a path's first cell beyond
-/// them lies in the start's block and is not excluded, and so is every later cell until the
-/// goal's block.
+/// 5 × 5 blocks of cells around `start` and `goal` by faces: when some cell of each block lies in
+/// one component ([`BandResolver::kept_component`], labelled once per C-space). When they do
+/// not, no path keeps the band's clearance outside the 3 × 3 cells around its ends: such a path's
+/// first cell beyond them lies in the start's block and is not excluded, and so is every later
+/// cell until the goal's block.
 fn cells_join(cspace: &CSpace, band: &mut BandResolver, start: JointPos, goal: JointPos) -> bool {
-    let [n1, n2] = cspace.shape();
-    let mut targets = near_cells(cspace, band, goal);
-    targets.sort_unstable();
-    let mut seen = vec![false; n1 * n2];
-    let mut queue = std::collections::VecDeque::new();
-    for c in near_cells(cspace, band, start) {
-        seen[c] = true;
-        queue.push_back(c);
-    }
-    while let Some(c) = queue.pop_front() {
-        if targets.binary_search(&c).is_ok() {
-            return true;
-        }
-        let (i, j) = (c / n2, c % n2);
-        let next = [
-            (i > 0).then(|| (i - 1, j)),
-            (i + 1 < n1).then(|| (i + 1, j)),
-            (j > 0).then(|| (i, j - 1)),
-            (j + 1 < n2).then(|| (i, j + 1)),
-        ];
-        for (a, b) in next.into_iter().flatten() {
-            let d = a * n2 + b;
-            if !seen[d] && !band.cell_excluded(a, b) {
-                seen[d] = true;
-                queue.push_back(d);
-            }
-        }
-    }
-    false
+    let [_, n2] = cspace.shape();
+    let mut components = |q: JointPos| {
+        let mut out: Vec<u32> = near_cells(cspace, band, q)
+            .into_iter()
+            .filter_map(|c| band.kept_component(c / n2, c % n2))
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    };
+    let from = components(start);
+    let to = components(goal);
+    from.iter().any(|l| to.binary_search(l).is_ok())
 }
 
 /// The last stage's path from `start` to `goal` (both exactly free) and its cost, or why there
