@@ -11,7 +11,7 @@ use std::fmt;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
 use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon as ParryPolygon, Cuboid, Shape};
-use twolink_kin::{Arm, Isometry2, JointPos, Point2, Vector2};
+use twolink_kin::{Arm, Isometry2, JointPos, LinkPoses, Point2, Vector2};
 
 use crate::geom::{self, ConvexPolygon};
 
@@ -88,6 +88,11 @@ impl fmt::Display for Contact {
     }
 }
 
+/// What the bounding-circle test of an obstacle adds to the distance it must certainly keep
+/// before the obstacle is skipped, metres: far above the rounding of the test, far below the
+/// exact check's tolerance.
+const BOUND_SLACK_M: f64 = 1e-9;
+
 /// A link body in parry: a cuboid centred `offset_x` along the link, or a capsule.
 #[derive(Clone, Debug)]
 enum LinkShape {
@@ -127,6 +132,9 @@ pub struct Checker {
     arm: Arm,
     links: [LinkShape; 2],
     reach: [f64; 2],
+    /// Per link, a capsule that holds its body, in the link frame: the axis from `(x0, 0)` to
+    /// `(x1, 0)` and a radius (the brick's half-width, or the capsule's own).
+    axes: [(f64, f64, f64); 2],
     entries: Vec<Entry>,
     boxes: Vec<JointBox>,
 }
@@ -180,6 +188,10 @@ impl Checker {
                 BodyShape::Capsule => b.x_min_m.abs().max(b.x_max_m.abs()) + b.half_width_m,
             }
         });
+        let axes = links.each_ref().map(|l| match l {
+            LinkShape::Cuboid(c, x) => (x - c.half_extents.x, x + c.half_extents.x, c.half_extents.y),
+            LinkShape::Capsule(c) => (c.segment.a.x, c.segment.b.x, c.radius),
+        });
         let mut entries = Vec::new();
         let mut boxes = Vec::new();
         for (index, o) in obstacles.iter().enumerate() {
@@ -220,7 +232,7 @@ impl Checker {
                 }
             }
         }
-        Checker { arm: *arm, links, reach, entries, boxes }
+        Checker { arm: *arm, links, reach, axes, entries, boxes }
     }
 
     /// The arm the checker was built for.
@@ -324,6 +336,24 @@ impl Checker {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The world ends of each link's axis capsule at `poses` (see `axes`).
+    fn axis_ends(&self, poses: &LinkPoses) -> [(Point2, Point2); 2] {
+        [0, 1].map(|k| {
+            let w = poses.get(k);
+            let (x0, x1, _) = self.axes[k];
+            (w * Point2::new(x0, 0.0), w * Point2::new(x1, 0.0))
+        })
+    }
+
+    /// True when entry `e` is certainly at least `d` from link `link`, whose axis capsule has the
+    /// world ends `ends`: its bounding circle keeps `d` from the capsule (a few flops, no square
+    /// root; the body lies in the capsule, the entry in its circle).
+    #[inline]
+    fn beyond(&self, link: usize, ends: (Point2, Point2), e: &Entry, d: f64) -> bool {
+        let reach = d + self.axes[link].2 + e.bounds.1;
+        reach <= 0.0 || geom::segment_distance_sq(e.bounds.0, ends.0, ends.1) >= reach * reach
+    }
+
     /// The same distance by parry's GJK for every shape (the reference the closed form is tested
     /// against).
     #[cfg(test)]
@@ -366,12 +396,12 @@ impl Checker {
 
     fn workspace_contacts(&self, q: JointPos, margin_m: f64, first_only: bool) -> Vec<Contact> {
         let poses = self.arm.link_poses(q);
-        let joints = [Point2::origin(), self.arm.elbow(q)];
+        let ends = self.axis_ends(&poses);
         let mut out = Vec::new();
         for e in &self.entries {
-            for (link, joint) in joints.iter().enumerate() {
+            for (link, &ends) in ends.iter().enumerate() {
                 // bounding-circle lower bound on the distance
-                if (e.bounds.0 - joint).norm() - e.bounds.1 - self.reach[link] > margin_m {
+                if self.beyond(link, ends, e, margin_m + BOUND_SLACK_M) {
                     continue;
                 }
                 let d = self.distance(link, &poses.get(link), &mut None, e);
@@ -490,14 +520,13 @@ impl Checker {
     /// distance plus nothing when apart: exact below the cap when positive).
     pub(crate) fn link_distances_of(&self, q: JointPos, cap: [f64; 2], signed: bool) -> [f64; 2] {
         let poses = self.arm.link_poses(q);
-        let joints = [Point2::origin(), self.arm.elbow(q)];
+        let ends = self.axis_ends(&poses);
         let mut best = cap;
         for link in 0..2 {
             let mut pose = None;
             let world_from_link = poses.get(link);
             for e in &self.entries {
-                let lower = (e.bounds.0 - joints[link]).norm() - e.bounds.1 - self.reach[link];
-                if lower >= best[link] {
+                if self.beyond(link, ends[link], e, best[link] + BOUND_SLACK_M) {
                     continue;
                 }
                 best[link] = best[link].min(self.distance_of(link, &world_from_link, &mut pose, e, signed));
@@ -627,6 +656,18 @@ mod tests {
             ObstacleSpec::Circle { name: None, center_m: [-0.2, 0.6], radius_m: 0.12 },
             ObstacleSpec::Circle { name: None, center_m: [0.05, -0.3], radius_m: 0.02 },
             ObstacleSpec::Rect { name: None, center_m: [-0.5, -0.4], size_m: [0.2, 0.1], angle_deg: 30.0 },
+            // a concave L, split into convex pieces
+            ObstacleSpec::Polygon {
+                name: None,
+                vertices_m: vec![
+                    [0.3, -0.5],
+                    [0.6, -0.5],
+                    [0.6, -0.2],
+                    [0.5, -0.2],
+                    [0.5, -0.4],
+                    [0.3, -0.4],
+                ],
+            },
         ];
         for arm in [Arm::sim(), Arm::lab()] {
             let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
@@ -645,6 +686,34 @@ mod tests {
                                 touching += usize::from(gjk == 0.0);
                                 assert_eq!(fast == 0.0, gjk == 0.0, "{q:?} link {link}: {fast} vs {gjk}");
                             }
+                        }
+                        // the nearest distances with the bounding-circle skips: the minimum over
+                        // every entry, and capped below it
+                        let every = [0, 1].map(|link| {
+                            checker
+                                .entries
+                                .iter()
+                                .map(|e| checker.distance(link, &poses.get(link), &mut None, e))
+                                .fold(f64::INFINITY, f64::min)
+                        });
+                        assert_eq!(checker.link_distances(q, [f64::INFINITY; 2]), every, "{q:?}");
+                        let cap = [0.5 * every[0] + 0.01, 0.5 * every[1] + 0.01];
+                        let capped = checker.link_distances(q, cap);
+                        for k in 0..2 {
+                            assert_eq!(capped[k], every[k].min(cap[k]), "{q:?} link {k}");
+                        }
+                        let contacts = checker.contacts(q, 0.02);
+                        for link in 0..2 {
+                            let near = checker
+                                .entries
+                                .iter()
+                                .filter(|e| checker.distance(link, &poses.get(link), &mut None, e) <= 0.02);
+                            let part = if link == 0 { Part::Link1 } else { Part::Link2 };
+                            assert_eq!(
+                                near.count(),
+                                contacts.iter().filter(|c| c.part == part).count(),
+                                "{q:?} link {link}"
+                            );
                         }
                     }
                 }

@@ -120,8 +120,8 @@ pub(crate) fn convex_intersect(
 
 /// Distance between two closed convex polygons (counter-clockwise vertex lists with their
 /// outward edge normals), metres: 0 when they share a point ([`convex_intersect`]), else the
-/// smallest distance from a vertex of either to an edge of the other (where the distance of two
-/// disjoint convex polygons is attained).
+/// smallest distance from a vertex of either to an edge of the other that it sees (where the
+/// distance of two disjoint convex polygons is attained).
 pub(crate) fn convex_distance(
     a: &[Point2],
     a_normals: &[Vector2],
@@ -131,13 +131,22 @@ pub(crate) fn convex_distance(
     if convex_intersect(a, a_normals, b, b_normals) {
         return 0.0;
     }
-    fn vertex_edge_sq(p: &[Point2], q: &[Point2]) -> f64 {
+    // only the edges a vertex sees (on or outside the edge's line): the point of a convex
+    // polygon nearest to an outside vertex lies on such an edge (were the vertex inside both
+    // half-planes at its nearest point, it would be that point)
+    fn vertex_edge_sq(p: &[Point2], q: &[Point2], q_normals: &[Vector2]) -> f64 {
         let n = q.len();
-        p.iter()
-            .flat_map(|v| (0..n).map(move |k| segment_distance_sq(*v, q[k], q[(k + 1) % n])))
-            .fold(f64::INFINITY, f64::min)
+        let mut best = f64::INFINITY;
+        for v in p {
+            for k in 0..n {
+                if (v - q[k]).dot(&q_normals[k]) >= 0.0 {
+                    best = best.min(segment_distance_sq(*v, q[k], q[(k + 1) % n]));
+                }
+            }
+        }
+        best
     }
-    vertex_edge_sq(a, b).min(vertex_edge_sq(b, a)).sqrt()
+    vertex_edge_sq(a, b, b_normals).min(vertex_edge_sq(b, a, a_normals)).sqrt()
 }
 
 /// The signed distance of two closed convex polygons (as [`convex_distance`]), metres: their
