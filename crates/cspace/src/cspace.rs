@@ -250,7 +250,8 @@ impl CSpace {
     /// ([`CSpace::point`]); inside the usable cells that is an axis move between two free cells,
     /// or a diagonal whose two side cells are free too (the closed supercover through the shared
     /// corner). `None` for a blocked or missing cell. Labelled once per C-space, on first use
-    /// (union–find over the cells, O(cells)); labels are dense from 1 in row-major order of
+    /// (union–find over the runs of free cells of each row, then the few cells beyond the
+    /// usable ones one by one); labels are dense from 1 in row-major order of
     /// first appearance.
     ///
     /// ```
@@ -412,7 +413,139 @@ impl CSpace {
         labels
     }
 
+    /// The labels of [`CSpace::region`], from the runs of free cells of each row. Inside the
+    /// usable cells a diagonal move joins two cells only when both side cells are free, and then
+    /// the axis moves through a side cell join them already, so the regions there are the
+    /// 4-connected components of the free cells: runs of free cells in a row, joined to the runs
+    /// of the next row they overlap (a union–find over runs, a few thousand, not over cells).
+    /// The few cells beyond the usable ones (centres past the upper limits) are joined cell by
+    /// cell with the grid's segment check, as every move that touches one.
     fn label_regions(&self) -> Vec<u32> {
+        let [n1, n2] = self.grid.shape;
+        let [m1, m2] = self.usable_cells();
+        let (words, w) = self.grid.row_words();
+        let free = |i: usize, j: usize| self.grid.is_free_cell(i, j);
+        // the free runs `[from, to)` of columns `< m2` of each row `< m1`, row-major
+        let mut runs: Vec<(u32, u32)> = Vec::new();
+        let mut row_start = vec![0usize; n1 + 1];
+        for (i, start) in row_start.iter_mut().enumerate().take(n1) {
+            *start = runs.len();
+            if i >= m1 {
+                continue;
+            }
+            let row = &words[i * w..(i + 1) * w];
+            // the first column `>= j` (and `< m2`) whose bit is `want`, else `m2`
+            let next = |mut j: usize, want: bool| {
+                while j < m2 {
+                    let word = if want { row[j / 64] } else { !row[j / 64] } >> (j % 64);
+                    if word != 0 {
+                        return (j + word.trailing_zeros() as usize).min(m2);
+                    }
+                    j = (j / 64 + 1) * 64;
+                }
+                m2
+            };
+            let mut j = next(0, true);
+            while j < m2 {
+                let e = next(j, false);
+                runs.push((j as u32, e as u32));
+                j = next(e, true);
+            }
+        }
+        row_start[n1] = runs.len();
+        // the cells beyond the usable ones, after the runs
+        let special: Vec<usize> = (0..n1)
+            .flat_map(|i| (if i >= m1 { 0 } else { m2 }..n2).map(move |j| (i, j)))
+            .filter(|&(i, j)| free(i, j))
+            .map(|(i, j)| i * n2 + j)
+            .collect();
+        let mut parent: Vec<u32> = (0..(runs.len() + special.len()) as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                parent[x as usize] = parent[parent[x as usize] as usize];
+                x = parent[x as usize];
+            }
+            x
+        }
+        fn union(parent: &mut [u32], a: u32, b: u32) {
+            let (ra, rb) = (find(parent, a), find(parent, b));
+            if ra != rb {
+                parent[ra.max(rb) as usize] = ra.min(rb);
+            }
+        }
+        // runs of rows i and i + 1 that overlap
+        for i in 0..m1.saturating_sub(1).min(n1) {
+            let (mut x, mut y) = (row_start[i], row_start[i + 1]);
+            let (xe, ye) = (row_start[i + 1], row_start[i + 2]);
+            while x < xe && y < ye {
+                let (a, b) = (runs[x], runs[y]);
+                if a.0 < b.1 && b.0 < a.1 {
+                    union(&mut parent, x as u32, y as u32);
+                }
+                if a.1 <= b.1 {
+                    x += 1;
+                } else {
+                    y += 1;
+                }
+            }
+        }
+        // the node of a free cell: its run, or its place among the special cells
+        let node = |c: usize| -> u32 {
+            let (i, j) = (c / n2, c % n2);
+            if i < m1 && j < m2 {
+                let rs = &runs[row_start[i]..row_start[i + 1]];
+                let k = rs.partition_point(|r| r.1 as usize <= j);
+                (row_start[i] + k) as u32
+            } else {
+                (runs.len() + special.binary_search(&c).expect("a special cell")) as u32
+            }
+        };
+        for &c in &special {
+            let (i, j) = (c / n2, c % n2);
+            for a in i.saturating_sub(1)..=(i + 1).min(n1 - 1) {
+                for b in j.saturating_sub(1)..=(j + 1).min(n2 - 1) {
+                    let d = a * n2 + b;
+                    if d == c || !free(a, b) {
+                        continue;
+                    }
+                    // as the cell-by-cell labelling asks it: from the earlier cell
+                    let (lo, hi) = (c.min(d), c.max(d));
+                    if self.grid.segment_free(self.point(lo / n2, lo % n2), self.point(hi / n2, hi % n2)) {
+                        union(&mut parent, node(c), node(d));
+                    }
+                }
+            }
+        }
+        // dense labels from 1, in row-major order of first appearance
+        let mut labels = vec![0u32; n1 * n2];
+        let mut of_root = vec![0u32; parent.len()];
+        let mut next_label = 0u32;
+        let mut label_of = |x: u32, parent: &mut Vec<u32>| {
+            let r = find(parent, x) as usize;
+            if of_root[r] == 0 {
+                next_label += 1;
+                of_root[r] = next_label;
+            }
+            of_root[r]
+        };
+        let mut sp = 0;
+        for i in 0..n1 {
+            for (k, &(from, to)) in runs[row_start[i]..row_start[i + 1]].iter().enumerate() {
+                let l = label_of((row_start[i] + k) as u32, &mut parent);
+                labels[i * n2 + from as usize..i * n2 + to as usize].fill(l);
+            }
+            while sp < special.len() && special[sp] / n2 == i {
+                labels[special[sp]] = label_of((runs.len() + sp) as u32, &mut parent);
+                sp += 1;
+            }
+        }
+        labels
+    }
+
+    /// The labels of [`CSpace::region`] cell by cell (union–find over every free cell and its
+    /// forward neighbours): the reference of the run-based labelling.
+    #[cfg(test)]
+    fn label_regions_by_cells(&self) -> Vec<u32> {
         let [n1, n2] = self.grid.shape;
         let [m1, m2] = self.usable_cells();
         let free = |i: usize, j: usize| self.grid.is_free_cell(i, j);
@@ -813,4 +946,64 @@ fn fingerprint(arm: &Arm, obstacles: &Obstacles, p: &CSpaceParams) -> u64 {
         h.write_u64(o.canon());
     }
     h.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ObstacleSpec, Obstacles};
+    use twolink_kin::Arm;
+
+    /// The run-based labels equal the cell-by-cell union–find's, label for label, on random
+    /// scenes at resolutions that leave cells beyond the usable ones (3°, 4°) and that do not
+    /// (1°), with joint boxes that split the grid.
+    #[test]
+    fn run_labels_equal_the_cell_by_cell_labels() {
+        let arm = Arm::sim();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut unit = move || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut regions, mut clamped) = (0, 0);
+        for scene in 0..12 {
+            let mut specs = Vec::new();
+            for _ in 0..(2 + scene % 5) {
+                let (x, y) = (unit() * 1.6 - 0.8, unit() * 1.6 - 0.8);
+                if unit() < 0.5 {
+                    specs.push(ObstacleSpec::Circle {
+                        name: None,
+                        center_m: [x, y],
+                        radius_m: 0.02 + 0.08 * unit(),
+                    });
+                } else {
+                    let size = [0.05 + 0.2 * unit(), 0.05 + 0.2 * unit()];
+                    specs.push(ObstacleSpec::Rect {
+                        name: None,
+                        center_m: [x, y],
+                        size_m: size,
+                        angle_deg: 90.0 * unit(),
+                    });
+                }
+            }
+            if scene % 3 == 0 {
+                let q1 = unit() * 4.0 - 2.0;
+                specs.push(ObstacleSpec::JointBox {
+                    name: None,
+                    min_rad: [q1, -3.2],
+                    max_rad: [q1 + 0.1, 3.2],
+                });
+            }
+            let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+            let deg = [1.0, 3.0, 4.0][scene % 3];
+            let params = CSpaceParams { resolution_rad: f64::to_radians(deg), ..Default::default() };
+            let cs = CSpace::build(&arm, &obstacles, &params).unwrap();
+            clamped += usize::from(cs.usable_cells() != cs.shape());
+            let (runs, cells) = (cs.label_regions(), cs.label_regions_by_cells());
+            assert_eq!(runs, cells, "scene {scene} at {deg}°");
+            regions += cells.iter().max().copied().unwrap_or(0);
+        }
+        assert!(regions > 24, "the scenes have several regions each: {regions}");
+        assert_eq!(clamped, 8, "the 3° and 4° grids have cells beyond the usable ones");
+    }
 }
