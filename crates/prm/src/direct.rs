@@ -10,7 +10,12 @@
 //!    tree edge is a straight segment the exact continuous check accepts
 //!    ([`ExactFree::segment_free`]: collision-free at every configuration, not only at samples).
 //!    Nearest nodes by the joint metric (a linear scan: the trees stay small in two dimensions).
-//! 4. **Exact shortcutting.** Greedy farthest-visible shortcut (as the roadmap's), then random
+//! 4. **Several tries.** One RRT-Connect path can go the long way round an obstacle, and no
+//!    shortcut brings it back. So up to [`DirectParams::tries`] independent RRT-Connect runs are
+//!    made (each from its own stream of the seed; a run after the first stops after four times
+//!    the draws the first one needed, at least [`TRY_MIN_SAMPLES`]), each path is shortened by
+//!    the greedy pass below, and the cheapest goes on.
+//! 5. **Exact shortcutting.** Greedy farthest-visible shortcut (as the roadmap's), then random
 //!    partial shortcuts: two points drawn on the path by arc length, joined when the segment
 //!    between them is free and shorter (at most [`SHORTCUT_TRIES`] draws, stopping after
 //!    [`SHORTCUT_PATIENCE`] draws in a row that gain nothing), then the greedy pass again. Every
@@ -41,6 +46,8 @@ pub const SHORTCUT_TRIES: usize = 200;
 pub const SHORTCUT_PATIENCE: usize = 40;
 /// Relative slack when comparing costs.
 const SLACK: f64 = 1e-12;
+/// The fewest draws a try after the first may take (see [`DirectParams::tries`]).
+pub const TRY_MIN_SAMPLES: usize = 100;
 
 /// The exact free space the cold planner searches: the joint limits, an exact check of a
 /// configuration and an exact, continuous check of a straight segment.
@@ -63,8 +70,12 @@ pub trait ExactFree {
 pub struct DirectParams {
     /// Seed of the generator (the scene's `roadmap.seed`), default 1.
     pub seed: u64,
-    /// Draws before giving up to the grid planner, default 2000.
+    /// Draws before giving up to the grid planner, default 2000 (the first try's budget).
     pub max_samples: usize,
+    /// Independent RRT-Connect runs whose cheapest path (after a greedy shortcut) is kept,
+    /// default 3; each run after the first takes at most four times the draws of the first, at
+    /// least [`TRY_MIN_SAMPLES`], at most `max_samples`. 1 is plain RRT-Connect.
+    pub tries: usize,
     /// What shortcutting minimises (default the joint length).
     pub cost: Cost,
     /// Shortcut the path (default true).
@@ -81,6 +92,7 @@ impl Default for DirectParams {
         DirectParams {
             seed: crate::RoadmapSpec::default().seed,
             max_samples: 2000,
+            tries: 3,
             cost: search.cost,
             shortcut: search.shortcut,
             metric: JointMetric::default(),
@@ -91,10 +103,12 @@ impl Default for DirectParams {
 /// What the cold planner did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DirectStats {
-    /// Configurations drawn.
+    /// Configurations drawn, all tries.
     pub samples: usize,
-    /// Tree nodes, both trees.
+    /// Tree nodes, both trees, all tries.
     pub nodes: usize,
+    /// RRT-Connect runs that found a path.
+    pub solved_tries: usize,
 }
 
 /// The cold planner's answer: the path, or `None` when the draws ran out (then run the grid
@@ -122,24 +136,49 @@ pub fn plan_direct(
     let arm = space.arm();
     let metric = params.metric;
     let mut stats = DirectStats::default();
-    let raw = if metric.distance(start, goal) <= COINCIDE_RAD {
-        vec![start]
-    } else if space.segment_free(start, goal) {
-        vec![start, goal]
-    } else {
-        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-        match rrt_connect(space, &metric, start, goal, params.max_samples, &mut rng, &mut stats) {
-            Some(p) => p,
-            None => return Ok(Direct { path: None, stats }),
-        }
-    };
     let cost = SegmentCost { cost: params.cost, metric: &metric, arm };
-    let waypoints = if params.shortcut && raw.len() > 2 {
+    let path_cost = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
+    let free = |a: JointPos, b: JointPos| space.segment_free(a, b);
+    // (the RRT-Connect path, its greedy shortcut, that one's cost)
+    let (raw, greedy) = if metric.distance(start, goal) <= COINCIDE_RAD {
+        (vec![start], vec![start])
+    } else if space.segment_free(start, goal) {
+        (vec![start, goal], vec![start, goal])
+    } else {
+        let mut best: Option<(Vec<JointPos>, Vec<JointPos>, f64)> = None;
+        let mut budget = params.max_samples;
+        for k in 0..params.tries.max(1) {
+            let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+            // stream 1 is the shortcut's
+            rng.set_stream(if k == 0 { 0 } else { k as u64 + 1 });
+            let drawn = stats.samples;
+            let found = rrt_connect(space, &metric, start, goal, budget, &mut rng, &mut stats);
+            if k == 0 {
+                budget = (4 * (stats.samples - drawn)).max(TRY_MIN_SAMPLES).min(params.max_samples);
+            }
+            let Some(p) = found else {
+                if k == 0 {
+                    return Ok(Direct { path: None, stats });
+                }
+                continue;
+            };
+            stats.solved_tries += 1;
+            let g =
+                if params.shortcut { crate::shortcut::farthest_visible(&free, &p, &cost) } else { p.clone() };
+            let c = path_cost(&g);
+            if best.as_ref().is_none_or(|b| c < b.2 * (1.0 - SLACK)) {
+                best = Some((p, g, c));
+            }
+        }
+        let (p, g, _) = best.expect("the first try found a path");
+        (p, g)
+    };
+    let waypoints = if params.shortcut && greedy.len() > 2 {
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         rng.set_stream(1);
-        shortcut_exact(space, &raw, &cost, &mut rng)
+        shortcut_exact(space, &greedy, &cost, &mut rng)
     } else {
-        raw.clone()
+        greedy
     };
     // never a colliding path: every segment that goes out is checked once more
     if !waypoints.windows(2).all(|w| space.segment_free(w[0], w[1])) {
@@ -246,7 +285,7 @@ fn rrt_connect<R: Rng + ?Sized>(
                     Extend::Advanced(_) => continue,
                     Extend::Trapped => break,
                     Extend::Reached(v) => {
-                        stats.nodes = a.nodes.len() + b.nodes.len();
+                        stats.nodes += a.nodes.len() + b.nodes.len();
                         let mut pa = a.path_to(u);
                         let mut pb = b.path_to(v);
                         pb.pop(); // the meeting point, already last in `pa`
@@ -263,11 +302,12 @@ fn rrt_connect<R: Rng + ?Sized>(
         std::mem::swap(&mut a, &mut b);
         a_is_start = !a_is_start;
     }
-    stats.nodes = a.nodes.len() + b.nodes.len();
+    stats.nodes += a.nodes.len() + b.nodes.len();
     None
 }
 
-/// Greedy farthest-visible shortcut, random partial shortcuts, greedy again (module doc).
+/// Greedy farthest-visible shortcut, random partial shortcuts, greedy again (module doc); `path`
+/// has had the first greedy pass.
 fn shortcut_exact<R: Rng + ?Sized>(
     space: &impl ExactFree,
     path: &[JointPos],
@@ -275,7 +315,7 @@ fn shortcut_exact<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Vec<JointPos> {
     let cost = |a: JointPos, b: JointPos| seg.of(a, b);
-    let mut p = crate::shortcut::farthest_visible(&|a, b| space.segment_free(a, b), path, seg);
+    let mut p = path.to_vec();
     let mut idle = 0;
     for _ in 0..SHORTCUT_TRIES {
         if p.len() < 3 || idle >= SHORTCUT_PATIENCE {

@@ -65,7 +65,8 @@ mod shortcut;
 mod spec;
 
 pub use direct::{
-    Direct, DirectParams, DirectStats, ExactFree, SHORTCUT_PATIENCE, SHORTCUT_TRIES, STEP_RAD, plan_direct,
+    Direct, DirectParams, DirectStats, ExactFree, SHORTCUT_PATIENCE, SHORTCUT_TRIES, STEP_RAD,
+    TRY_MIN_SAMPLES, plan_direct,
 };
 pub use error::{Error, Result};
 pub use file::FILE_VERSION;

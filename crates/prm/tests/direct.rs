@@ -166,3 +166,30 @@ fn ends_in_collision_or_beyond_the_limits_say_why() {
     let p = plan_direct(&cs, free, free, &DirectParams::default()).unwrap().path.unwrap();
     assert_eq!(p.waypoints, vec![free]);
 }
+
+/// Around an off-centre joint box, one way is much shorter than the other. One RRT-Connect run
+/// takes the long way for some seeds, and no shortcut brings it back; the cheapest of three
+/// independent runs takes it for fewer. Every path is dense-checked.
+#[test]
+fn more_tries_take_the_short_way_round_more_often() {
+    let arm = Arm::sim();
+    let cs = cspace(&arm, &[jbox([-0.5, -0.3], [0.5, 1.5])], 1.0);
+    let (s, g) = (JointPos::new(-1.5, 0.0), JointPos::new(1.5, 0.0));
+    // below the box, round its lower corners
+    let shortest = 2.0 * 1.0f64.hypot(0.3) + 1.0;
+    let short_ways = |tries: usize| {
+        (1..=24u64)
+            .filter(|&seed| {
+                let d = plan_direct(&cs, s, g, &DirectParams { seed, tries, ..Default::default() }).unwrap();
+                let p = d.path.unwrap();
+                assert_dense_free(&cs, &p.waypoints);
+                assert!(p.joint_length_rad >= shortest - 1e-6);
+                assert!(d.stats.solved_tries >= 1 && d.stats.solved_tries <= tries);
+                p.joint_length_rad <= shortest * 1.05
+            })
+            .count()
+    };
+    let (one, three) = (short_ways(1), short_ways(3));
+    eprintln!("short way: {one} of 24 seeds with one try, {three} with three");
+    assert!(three > one && three >= 22, "{three} vs {one}");
+}
