@@ -149,7 +149,7 @@ pub struct TuneReport {
     /// The scene tuned for.
     pub scene: String,
     /// The specs.
-    pub spec: TuneSpecReport,
+    pub spec: twolink_sim::TuneSpec,
     /// Per joint: gains, step metrics against the baseline's, worst case of the robustness
     /// check.
     pub joints: Vec<JointReport>,
@@ -160,23 +160,6 @@ pub struct TuneReport {
     pub evaluations: usize,
     /// Wall time, seconds.
     pub elapsed_s: f64,
-}
-
-/// The specs of a tuning, as reported.
-#[derive(Clone, Debug, Serialize)]
-pub struct TuneSpecReport {
-    /// Overshoot bound, percent.
-    pub overshoot_pct: f64,
-    /// 2 % settling goals, seconds.
-    pub settling_s: [f64; 2],
-    /// Step sizes, radians.
-    pub step_rad: [f64; 2],
-    /// Overshoot bound under ±variation, percent.
-    pub robust_overshoot_pct: f64,
-    /// Relative plant variation.
-    pub variation: f64,
-    /// Largest command swing of one measurement step, fraction of the command limit.
-    pub noise_command_fraction: f64,
 }
 
 /// One joint in `tune.json`.
@@ -341,14 +324,7 @@ fn report_of(scene: &Scene, tuned: &Tuned, tracking: Option<TrackingReport>, ela
         .collect();
     TuneReport {
         scene: scene.spec.name.clone().unwrap_or_else(|| scene.path.display().to_string()),
-        spec: TuneSpecReport {
-            overshoot_pct: s.overshoot_pct,
-            settling_s: s.settling_s,
-            step_rad: s.step_rad,
-            robust_overshoot_pct: s.robust_overshoot_pct,
-            variation: s.variation,
-            noise_command_fraction: s.noise_command_fraction,
-        },
+        spec: s,
         joints,
         tracking,
         evaluations: tuned.joints.iter().map(|j| j.evaluations).sum(),

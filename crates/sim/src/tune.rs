@@ -56,8 +56,8 @@ use crate::{
     TrackingErrors, run, run::run_while, step::step_test_while, step_test,
 };
 
-/// The specs of [`tune`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The specs of [`tune`] (serialized as `tune.json`'s `spec`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct TuneSpec {
     /// Largest overshoot of the nominal plant, percent (default 5).
     pub overshoot_pct: f64,
