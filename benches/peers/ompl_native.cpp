@@ -378,7 +378,9 @@ int main(int argc, char** argv) {
         ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
         Checker chk{s};
         std::ofstream out(argv[2]);
-        out << "{\"ompl_version\":\"" << OMPL_VERSION << "\",\"queries\":" << s.queries.size();
+        // from the version numbers: Debian's config.h leaves the OMPL_VERSION string empty
+        out << "{\"ompl_version\":\"" << OMPL_MAJOR_VERSION << '.' << OMPL_MINOR_VERSION << '.'
+            << OMPL_PATCH_VERSION << "\",\"queries\":" << s.queries.size();
 
         // PRM: one roadmap of `nodes` milestones per scene, reused by every query, as twolink's
         out << ",\"PRM\":{";
