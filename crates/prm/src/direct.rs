@@ -18,7 +18,8 @@
 //! 5. **Exact shortcutting.** Greedy farthest-visible shortcut (as the roadmap's), then random
 //!    partial shortcuts: two points drawn on the path by arc length, joined when the segment
 //!    between them is free and shorter (at most [`SHORTCUT_TRIES`] draws, stopping after
-//!    [`SHORTCUT_PATIENCE`] draws in a row that gain nothing), then the greedy pass again. Every
+//!    [`SHORTCUT_PATIENCE`] draws in a row that gain nothing), then the greedy pass again, then
+//!    the roadmap's exact rounds of farthest-visible and corner cutting (`shortcut.rs`). Every
 //!    accepted segment passed the exact check, and the result is checked once more before it
 //!    goes out.
 //!
@@ -176,7 +177,8 @@ pub fn plan_direct(
     let waypoints = if params.shortcut && greedy.len() > 2 {
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         rng.set_stream(1);
-        shortcut_exact(space, &greedy, &cost, &mut rng)
+        let p = shortcut_exact(space, &greedy, &cost, &mut rng);
+        crate::shortcut::exact_rounds(p, &free, &cost)
     } else {
         greedy
     };

@@ -46,16 +46,26 @@ const SLACK: f64 = 1e-12;
 /// Shortens `path` (at least one waypoint) with the two steps of the module doc, by the segment
 /// cost `cost`.
 pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> Vec<JointPos> {
-    let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     let mut p = path.to_vec();
     if grid_certifies(cspace) {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
         p = round(&p, &grid, cost, &CUTS[..4]);
     }
-    let exact = |a: JointPos, b: JointPos| segment_ok(cspace, a, b);
+    exact_rounds(p, &|a, b| segment_ok(cspace, a, b), cost)
+}
+
+/// The exact rounds of the module doc with the segment test `free`: steps 1 and 2 (cut fractions
+/// down to 1/64) while the cost drops by more than 0.1 %, at most four times. Never costs more
+/// than `path`. The roadmap's and the grid's shortcutting end with it, and so does `direct`'s.
+pub(crate) fn exact_rounds(
+    mut p: Vec<JointPos>,
+    free: &impl Fn(JointPos, JointPos) -> bool,
+    cost: &SegmentCost,
+) -> Vec<JointPos> {
+    let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     let mut c = total(&p);
     for _ in 0..4 {
-        let next = round(&p, &exact, cost, &CUTS);
+        let next = round(&p, free, cost, &CUTS);
         let cn = total(&next);
         if cn < c * (1.0 - SLACK) {
             p = next;
