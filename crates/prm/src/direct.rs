@@ -140,12 +140,13 @@ pub fn plan_direct(
     let cost = SegmentCost { cost: params.cost, metric: &metric, arm };
     let path_cost = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     let free = |a: JointPos, b: JointPos| space.segment_free(a, b);
-    // (the RRT-Connect path, its greedy shortcut, that one's cost)
+    // the RRT-Connect path and its greedy shortcut
     let (raw, greedy) = if metric.distance(start, goal) <= COINCIDE_RAD {
         (vec![start], vec![start])
     } else if space.segment_free(start, goal) {
         (vec![start, goal], vec![start, goal])
     } else {
+        // the cheapest try: its path, the path's greedy shortcut, that one's cost
         let mut best: Option<(Vec<JointPos>, Vec<JointPos>, f64)> = None;
         let mut budget = params.max_samples;
         for k in 0..params.tries.max(1) {
@@ -157,9 +158,10 @@ pub fn plan_direct(
             if k == 0 {
                 budget = (4 * (stats.samples - drawn)).max(TRY_MIN_SAMPLES).min(params.max_samples);
             }
+            // the first try's draws ran out: the grid planner answers
             let Some(p) = found else {
                 if k == 0 {
-                    return Ok(Direct { path: None, stats });
+                    break;
                 }
                 continue;
             };
@@ -171,7 +173,7 @@ pub fn plan_direct(
                 best = Some((p, g, c));
             }
         }
-        let (p, g, _) = best.expect("the first try found a path");
+        let Some((p, g, _)) = best else { return Ok(Direct { path: None, stats }) };
         (p, g)
     };
     let waypoints = if params.shortcut && greedy.len() > 2 {
