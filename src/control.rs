@@ -167,10 +167,10 @@ pub struct TuneReport {
 pub struct JointReport {
     /// 1 or 2.
     pub joint: usize,
-    /// The tuned gains.
-    pub gains: GainsReport,
+    /// The tuned gains (ctrl's own serde form, output limits `null` for ±inf).
+    pub gains: PidParams,
     /// The step search's optimum, before the tracking stage on the scene's path.
-    pub step_gains: GainsReport,
+    pub step_gains: PidParams,
     /// Their step metrics.
     pub tuned: twolink_sim::StepSummary,
     /// The baseline (thesis lab) gains' metrics on the same plant.
@@ -181,42 +181,6 @@ pub struct JointReport {
     pub meets_spec: bool,
     /// Whether the worst case meets the robust overshoot bound.
     pub robust: bool,
-}
-
-/// Gains of one joint.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct GainsReport {
-    /// P.
-    pub p: f64,
-    /// I.
-    pub i: f64,
-    /// D.
-    pub d: f64,
-    /// N, 1/s.
-    pub n: f64,
-    /// Setpoint weight of P.
-    pub b: f64,
-    /// Setpoint weight of D.
-    pub c: f64,
-    /// Output limits.
-    pub output_limits: [f64; 2],
-    /// Anti-windup.
-    pub anti_windup: AntiWindup,
-}
-
-impl GainsReport {
-    fn of(k: &PidParams) -> Self {
-        Self {
-            p: k.p,
-            i: k.i,
-            d: k.d,
-            n: k.n,
-            b: k.b,
-            c: k.c,
-            output_limits: [k.output_min, k.output_max],
-            anti_windup: k.anti_windup,
-        }
-    }
 }
 
 /// Tracking on the scene's path.
@@ -311,8 +275,8 @@ fn report_of(scene: &Scene, tuned: &Tuned, tracking: Option<TrackingReport>, ela
             let k = t.params;
             JointReport {
                 joint: j + 1,
-                gains: GainsReport::of(&k),
-                step_gains: GainsReport::of(&t.step_params),
+                gains: k,
+                step_gains: t.step_params,
                 tuned: t.metrics,
                 thesis: t.baseline,
                 worst_case: t.worst.clone(),
