@@ -1,7 +1,7 @@
 //! The closed loop: 10 s at 1 kHz (10 000 steps) of the thesis' lab path, (0, 0) → (2π/3, −π/2)
 //! on a quintic reference, with logging off and on; the log alone (the 10 001 samples of that run
-//! written to a new MCAP file: divide by 10 001 for the cost of logging a step); and one plant
-//! step. Targets: ≤ 50 ms for the 10 s run without logging on one core; logging a step ≤ 1.5 µs,
+//! written to a new MCAP file: divide by 10 001 for the cost of logging a step, create and finish
+//! included), a log of one step (the fixed part), and one plant step. Targets: ≤ 50 ms for the 10 s run without logging on one core; logging a step ≤ 1.5 µs,
 //! the run with the log ≤ 1.5× the run without. `cargo bench --bench sim`.
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -52,6 +52,15 @@ fn sim(c: &mut Criterion) {
             for s in black_box(&samples) {
                 log.write(s).expect("writes");
             }
+            log.finish().expect("finishes")
+        })
+    });
+    // the fixed part of a log (create, header, finish with its fsync): a log of the first step
+    // alone; (the 10 001 steps − this) / 10 000 is what one more logged step costs
+    c.bench_function("mcap_log_1_step", |b| {
+        b.iter(|| {
+            let mut log = McapLog::create(&path, arm, &LogOptions::default()).expect("creates");
+            log.write(black_box(&samples[0])).expect("writes");
             log.finish().expect("finishes")
         })
     });

@@ -25,16 +25,20 @@
 //! the breakaway torque; the plant's friction keeps that bound until the joint is faster than the
 //! at-rest threshold (1e-3 rad/s), then drops to the Coulomb torque. A joint counts as stuck when
 //! its reading stays within two encoder counts over ±15 ms; after every stuck phase of at least
-//! 40 ms, the onset of the slip is fitted to the readings that follow (up to 12 counts or
-//! 100 ms): the moving model, from rest at the onset and driven by the logged commands, against
-//! the measured departure (least squares over the onsets up to 250 ms back). Before the onset the
-//! torque had already passed the breakaway, by as much as it took to bring the joint to the
-//! at-rest threshold's velocity: walking back until the torque above its level integrates to
-//! `inertia × threshold` gives the moment it broke free, and the net torque `K·u − τ_rigid`
-//! (the other joint's reaction included; command smoothed by σ = 10 ms) then is one estimate.
-//! Slips whose onset lands on an end of the search, or whose departure the model misses by more
-//! than a count RMS, are left out. The breakaway is the median of the estimates (at least the
-//! Coulomb torque); a log without a clean slip leaves it unidentified (`None`).
+//! 40 ms, the moment `t_b` the joint broke free is fitted to the readings that follow (up to 12
+//! counts or 100 ms): for each candidate `t_b` up to 250 ms back, the breakaway is the logged net
+//! torque `K·u − τ_rigid` at `t_b` itself (raw: the friction held every torque below it until
+//! then, and a smoothed command would mix in the larger torques that follow a break), and the
+//! plant's own friction law, from rest at `t_b` and driven by the logged commands (held by that
+//! breakaway until the velocity passes the threshold, then the Coulomb and viscous terms),
+//! predicts the departure; the candidate whose departure fits the readings best (least squares)
+//! gives one estimate. `τ_rigid` here is what the other joint's motion asks of the stuck joint
+//! (lightly smoothed, σ = 10 ms), and zero where the other joint's own readings say it is stuck
+//! too: a second derivative of the encoder's steps is noise, not a reaction (it held joint 2's
+//! estimates up to 25 % high). Slips whose break lands on an end of the search, or whose
+//! departure the model misses by more than a count RMS, are left out. The breakaway is the median
+//! of the estimates (at least the Coulomb torque); a log without a clean slip leaves it
+//! unidentified (`None`).
 
 use nalgebra::{Matrix4, Vector4};
 use twolink_kin::{Arm, JointPos, Vector2};
@@ -55,9 +59,6 @@ const ONSET_SEARCH_S: f64 = 0.25;
 const SLIP_WINDOW_S: f64 = 0.1;
 /// ... or until the reading is this many counts away from the rest.
 const SLIP_COUNTS: f64 = 12.0;
-/// σ of the Gaussian smoothing of the command the breakaway torque is read from, seconds (the
-/// command carries the derivative term's response to the encoder's noise).
-const TORQUE_SMOOTHING_S: f64 = 0.01;
 /// The at-rest threshold of the friction model the breakaway belongs to (the lab preset's, which
 /// the `[plant]` table of the result keeps), rad/s.
 const STICK_VELOCITY_RAD_S: f64 = crate::params::lab::STICK_VELOCITY_RAD_S;
@@ -183,10 +184,8 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
             return Err(bad(format!("{name} at row {k} is not finite")));
         }
     }
-    let (g0, g1, g2) = kernels(h, SMOOTHING_S);
-    let q: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g0));
+    let (g0, g1, _) = kernels(h, SMOOTHING_S);
     let qd: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g1));
-    let qdd: [Vec<f64>; 2] = std::array::from_fn(|j| convolve(&log.q_meas_rad[j], &g2));
     let umax: [f64; 2] = std::array::from_fn(|j| log.command[j].iter().fold(0.0f64, |m, v| m.max(v.abs())));
     // the regression's signals: the rigid torque of the lightly smoothed motion (σ =
     // RIGID_SMOOTHING_S, which keeps the bias of its nonlinear terms small), then smoothed by σ =
@@ -297,7 +296,7 @@ pub fn identify(arm: &Arm, log: &IdentLog) -> Result<Identified> {
         }
         let (k_gain, rotor, viscous, coulomb) = (theta[0], theta[1], theta[2], theta[3]);
         let estimates =
-            breakaway_events(arm, j, log, [&q, &qd, &qdd], MovingFit { k_gain, rotor, viscous, coulomb });
+            breakaway_events(arm, j, log, [&qa, &qda, &qdda], MovingFit { k_gain, rotor, viscous, coulomb });
         // a robust statistic over the events: the median
         let breakaway = median(&estimates).map(|s| s.max(coulomb));
         joints[j] = Some(JointIdent {
@@ -337,8 +336,8 @@ fn median(v: &[f64]) -> Option<f64> {
 }
 
 /// The breakaway torque of joint `j` at each slip out of a stuck phase of the log (see the
-/// module doc): the onset of the slip is fitted to the measured departure with the moving
-/// model, and the net torque on the joint just then (lightly smoothed) is one estimate.
+/// module doc): the moment it broke free is fitted to the measured departure with the plant's
+/// friction law, and the logged net torque on the joint at that moment is one estimate.
 fn breakaway_events(
     arm: &Arm,
     j: usize,
@@ -354,12 +353,17 @@ fn breakaway_events(
     let min_len = (0.04 / h).round() as usize;
     let back = (ONSET_SEARCH_S / h).round() as usize;
     let ahead = (SLIP_WINDOW_S / h).round() as usize;
-    let (g_torque, _, _) = kernels(h, TORQUE_SMOOTHING_S);
-    let u_smooth = convolve(&log.command[j], &g_torque);
     // what the other joint's motion asks of joint j while j itself stands still, and j's inertia
+    // the other joint stands still where its own readings say it is stuck: its smoothed
+    // acceleration there is the encoder's noise through a second derivative, not a reaction
+    let o = 1 - j;
+    let other_meas = &log.q_meas_rad[o];
+    let other_stuck = stuck_flags(other_meas, stuck_window_counts(other_meas), (0.015 / h).round() as usize);
     let other = |i: usize| -> (f64, f64) {
         let pos = JointPos::new(q[0][i], q[1][i]);
-        let (v, a) = if j == 0 {
+        let (v, a) = if other_stuck[i] {
+            (Vector2::zeros(), Vector2::zeros())
+        } else if j == 0 {
             (Vector2::new(0.0, qd[1][i]), Vector2::new(0.0, qdd[1][i]))
         } else {
             (Vector2::new(qd[0][i], 0.0), Vector2::new(qdd[0][i], 0.0))
@@ -393,22 +397,36 @@ fn breakaway_events(
         if let Some(far) = (slip..=hi).find(|&i| (meas[i] - rest).abs() > SLIP_COUNTS * res) {
             hi = far;
         }
-        if (lo..=hi).any(|i| q[0][i].is_nan() || u_smooth[i].is_nan()) {
+        if (lo..=hi).any(|i| q[0][i].is_nan()) {
             continue;
         }
         let terms: Vec<(f64, f64)> = (lo..=hi).map(other).collect();
-        // the onset `t1` that best explains the departure: from rest at t1, the moving model
-        // driven by the logged commands
+        // the moment `tb` the joint broke free, and the breakaway with it: the logged torque on
+        // the joint at `tb` (the friction held everything below it until then). Each candidate
+        // is judged by how well the plant's own friction law, started at rest at `tb`, explains
+        // the measured departure: the breakaway holds the joint until its velocity passes the
+        // at-rest threshold, the Coulomb torque and the viscous term act after that
+        let net_at = |i: usize| fit.k_gain * log.command[j][i] - terms[i - lo].0;
         let mut best = (f64::INFINITY, slip);
-        for t1 in lo..=slip {
+        for tb in lo..=slip {
+            let breakaway = net_at(tb) * dir;
+            if breakaway.is_nan() || breakaway <= 0.0 {
+                continue;
+            }
             let (mut v, mut d) = (0.0f64, 0.0f64);
-            let mut sse: f64 = (lo..=t1).map(|i| (meas[i] - rest).powi(2)).sum();
-            for i in t1..hi {
-                let (tau_other, inertia) = terms[i - lo];
-                let net = fit.k_gain * log.command[j][i] - tau_other;
-                v += (net - dir * fit.coulomb - fit.viscous * v) / inertia * h;
-                if v * dir < 0.0 {
-                    v = 0.0;
+            let mut sse: f64 = (lo..=tb).map(|i| (meas[i] - rest).powi(2)).sum();
+            for i in tb..hi {
+                let (_, inertia) = terms[i - lo];
+                let net = net_at(i);
+                if v.abs() <= STICK_VELOCITY_RAD_S {
+                    // held by up to the breakaway: moves only by what exceeds it
+                    let excess = net * dir - breakaway;
+                    v = if excess > 0.0 { v + dir * excess / inertia * h } else { 0.0 };
+                } else {
+                    v += (net - dir * fit.coulomb - fit.viscous * v) / inertia * h;
+                    if v * dir < 0.0 {
+                        v = 0.0;
+                    }
                 }
                 d += v * h;
                 sse += (meas[i + 1] - rest - d).powi(2);
@@ -417,31 +435,17 @@ fn breakaway_events(
                 }
             }
             if sse < best.0 {
-                best = (sse, t1);
+                best = (sse, tb);
             }
         }
-        let t1 = best.1;
-        // an onset at either end of the search, or a departure the model does not follow to
+        let tb = best.1;
+        // a break at either end of the search, or a departure the model does not follow to
         // within a count (RMS), is not a clean slip from rest: left out
         let rms = (best.0 / (hi - lo + 1) as f64).sqrt();
-        if t1 == lo || t1 == slip || rms > res {
+        if tb == lo || tb == slip || rms > res {
             continue;
         }
-        // until its velocity passes the at-rest threshold, the plant's friction still holds the
-        // joint with the breakaway torque: the torque rose past the breakaway at `t0`, and the
-        // excess from then to `t1` gave the joint that velocity
-        let held = |i: usize| (fit.k_gain * u_smooth[i] - terms[i - lo].0) * dir;
-        let impulse = terms[t1 - lo].1 * STICK_VELOCITY_RAD_S;
-        let mut t0 = t1;
-        while t0 > lo {
-            let level = held(t0 - 1);
-            let excess: f64 = (t0 - 1..=t1).map(|i| (held(i) - level) * h).sum();
-            if excess >= impulse {
-                break;
-            }
-            t0 -= 1;
-        }
-        let net = held(t0);
+        let net = net_at(tb) * dir;
         if net.is_finite() && net > 0.0 {
             estimates.push(net);
         }

@@ -85,13 +85,8 @@ fn identification_recovers_known_plants_within_ten_percent() {
         let f = plant.friction.unwrap();
         for j in 0..2 {
             let got = id.joints[j];
-            // a breakaway within 5 % of the Coulomb torque leaves no clean slip (the joint creeps
-            // off): unidentified is then the honest answer (docs/control.md)
-            let nearly_coulomb = f.breakaway_nm[j] < 1.05 * f.coulomb_nm[j];
-            let breakaway = match got.breakaway_nm {
-                Some(b) => b,
-                None if nearly_coulomb => f.breakaway_nm[j],
-                None => panic!("{name} ×{k}, joint {}: the breakaway was not identified", j + 1),
+            let Some(breakaway) = got.breakaway_nm else {
+                panic!("{name} ×{k}, joint {}: the breakaway was not identified", j + 1)
             };
             let pairs = [
                 ("drive gain", got.torque_per_unit_nm, truth.torque_per_unit_nm[j]),
@@ -101,17 +96,7 @@ fn identification_recovers_known_plants_within_ten_percent() {
                 ("breakaway", breakaway, f.breakaway_nm[j]),
             ];
             for (what, g, t) in pairs {
-                // joint 1's rotor inertia is 3.5 % of its inertia: 1 % of error in the drive gain
-                // moves it by 30 %; it is held to 15 % (docs/control.md)
-                // the breakaway: within 8 % on the default scene's path, but up to +19 % (joint
-                // 2, coulomb ×0.7) on this one: held to 20 % until that is understood (the goal
-                // is 10 %, docs/control.md)
-                let scale = match what {
-                    "rotor inertia" if j == 0 => 1.5,
-                    "breakaway" => 2.0,
-                    _ => 1.0,
-                };
-                let rel = (g - t).abs() / t / scale;
+                let rel = (g - t).abs() / t;
                 eprintln!(
                     "{name} ×{k}, joint {}: {what} {g:.5} vs {t:.5} ({:+.1} %)",
                     j + 1,
