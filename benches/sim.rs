@@ -1,8 +1,9 @@
 //! The closed loop: 10 s at 1 kHz (10 000 steps) of the thesis' lab path, (0, 0) → (2π/3, −π/2)
 //! on a quintic reference, with logging off and on; the log alone (the 10 001 samples of that run
 //! written to a new MCAP file: divide by 10 001 for the cost of logging a step, create and finish
-//! included), a log of one step (the fixed part), and one plant step. Targets: ≤ 50 ms for the 10 s run without logging on one core; logging a step ≤ 1.5 µs,
-//! the run with the log ≤ 1.5× the run without. `cargo bench --bench sim`.
+//! included), a log of one step (the fixed part), and one plant step. Targets: ≤ 50 ms for the
+//! 10 s run without logging on one core; logging a step ≤ 1.5 µs, the run with the log ≤ 1.5× the
+//! run without. `cargo bench --bench sim`.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::hint::black_box;
