@@ -720,10 +720,13 @@ pub fn tune(
     }
     let mut joints = Vec::with_capacity(2);
     for (j, (mut problem, w)) in problems.into_iter().zip(worst).enumerate() {
-        problem.other = tuned[1 - j];
         let params = params_of(&xs[j], limit);
-        let metrics = problem.metrics(plant, params)?.into();
+        // the tuned gains on both joints, against the baseline gains on both (as the thesis
+        // measured its step tests)
+        problem.other = baseline[1 - j];
         let baseline_metrics = problem.metrics(plant, baseline[j])?.into();
+        problem.other = tuned[1 - j];
+        let metrics = problem.metrics(plant, params)?.into();
         let (i, _) = w.0[0];
         joints.push(JointTune {
             params,
