@@ -26,8 +26,8 @@ use crate::End;
 use crate::fine::fine_route;
 use crate::nopath::NoPath;
 use crate::path::{
-    COINCIDE_RAD, CostToGo, PathPlan, SegmentCost, Source, check_config, check_segments, grid_certifies,
-    segment_cost, segment_ok,
+    COINCIDE_RAD, CostToGo, PathPlan, Proven, SegmentCost, Source, check_config, check_segments_but,
+    grid_certifies, segment_cost, segment_ok,
 };
 use crate::roadmap::usable_cells;
 use crate::shortcut::shortcut;
@@ -89,13 +89,14 @@ pub(crate) fn finish(
     params: &SearchParams,
     source: Source,
 ) -> Result<PathPlan, NoPath> {
-    let waypoints = if params.shortcut {
+    let (waypoints, proven) = if params.shortcut {
         shortcut(cspace, &raw, &SegmentCost { cost: params.cost, metric, arm })
     } else {
-        raw.clone()
+        (raw.clone(), Proven::new())
     };
-    // the planner never returns a colliding path: the exact check of what goes out
-    check_segments(cspace, &waypoints)?;
+    // the planner never returns a colliding path: the exact check of what goes out (once per
+    // segment: the shortcut's exact checks count)
+    check_segments_but(cspace, &waypoints, &proven)?;
     Ok(PathPlan::measured(arm, waypoints, raw, source))
 }
 

@@ -181,7 +181,35 @@ pub(crate) fn check_path(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), 
 /// ([`CSpace::segment_free_exact`]), whatever the grid says: what the planner returns is
 /// collision-free everywhere in both `certified` modes.
 pub(crate) fn check_segments(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), NoPath> {
+    check_segments_but(cspace, waypoints, &Proven::new())
+}
+
+/// Segments identified by their ends' bits ([`segment_key`]), each proven free by
+/// [`CSpace::segment_free_exact`] in this query.
+pub(crate) type Proven = std::collections::HashSet<[u64; 4]>;
+
+/// The key of the segment `a → b` in [`Proven`]: the bits of its ends, in order.
+pub(crate) fn segment_key(a: JointPos, b: JointPos) -> [u64; 4] {
+    [a.q1, a.q2, b.q1, b.q2].map(f64::to_bits)
+}
+
+/// [`check_segments`], without running the exact check again on the segments in `proven` (the
+/// same check proved them free earlier in the query, on the same ends).
+pub(crate) fn check_segments_but(
+    cspace: &CSpace,
+    waypoints: &[JointPos],
+    proven: &Proven,
+) -> Result<(), NoPath> {
     for (index, w) in waypoints.windows(2).enumerate() {
+        if proven.contains(&segment_key(w[0], w[1])) {
+            continue;
+        }
+        // the yes/no check first (breadth-first: each sample of a free segment covers both of
+        // its sides, about half the evaluations of advancing from one end); where it says no,
+        // the advancing check finds where and what for the reason
+        if cspace.segment_free_exact(w[0], w[1]) {
+            continue;
+        }
         if let Some(stop) = cspace.segment_contact_exact(w[0], w[1]) {
             return Err(blocked_segment(cspace, index, w[0], w[1], stop));
         }

@@ -16,7 +16,10 @@
 //!
 //! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
 //! drops by more than 0.1 %, at most four times. The result never costs more than the input
-//! (each accepted change lowers the cost).
+//! (each accepted change lowers the cost). The rounds ask about many segments more than once (a
+//! round ends with step 1 on the path the next one starts with): each segment is tested once and
+//! its answer kept, and the segments the exact check proved free are handed to the final check
+//! of the result, which does not check them again.
 //!
 //! **Bounded work.** Each corner cut adds a waypoint, and under the tip cost step 1 rarely takes
 //! them away again (a curved joint path can have a shorter tip path than the straight joint
@@ -28,7 +31,10 @@
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
 
-use crate::path::{SegmentCost, grid_certifies, segment_ok};
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use crate::path::{Proven, SegmentCost, grid_certifies, segment_key};
 
 /// The most waypoints corner cutting grows a path to (a longer input is cut no further).
 pub(crate) const MAX_WAYPOINTS: usize = 64;
@@ -45,13 +51,28 @@ const SLACK: f64 = 1e-12;
 
 /// Shortens `path` (at least one waypoint) with the two steps of the module doc, by the segment
 /// cost `cost`.
-pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> Vec<JointPos> {
+/// Also returns the segments the exact continuous check proved free on the way (keys of
+/// [`segment_key`]): the final check of the result need not run that check on them again.
+pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> (Vec<JointPos>, Proven) {
     let mut p = path.to_vec();
-    if grid_certifies(cspace) {
+    let certifies = grid_certifies(cspace);
+    if certifies {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
         p = round(&p, &grid, cost, &CUTS[..4]);
     }
-    exact_rounds(p, &|a, b| segment_ok(cspace, a, b), cost)
+    // `segment_ok`, remembering what the exact check proved
+    let proven = RefCell::new(Proven::new());
+    let ok = |a: JointPos, b: JointPos| {
+        (certifies && cspace.segment_free(a, b)) || {
+            let free = cspace.segment_free_exact(a, b);
+            if free {
+                proven.borrow_mut().insert(segment_key(a, b));
+            }
+            free
+        }
+    };
+    let p = exact_rounds(p, &ok, cost);
+    (p, proven.into_inner())
 }
 
 /// The exact rounds of the module doc with the segment test `free`: steps 1 and 2 (cut fractions
@@ -63,9 +84,21 @@ pub(crate) fn exact_rounds(
     cost: &SegmentCost,
 ) -> Vec<JointPos> {
     let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
+    // the rounds ask about the same segments again (a round ends with step 1 on the path the
+    // next begins with, and a failed corner cut is tried again): each is checked once
+    let known = RefCell::new(HashMap::new());
+    let free = |a: JointPos, b: JointPos| {
+        let key = segment_key(a, b);
+        if let Some(&f) = known.borrow().get(&key) {
+            return f;
+        }
+        let f = free(a, b);
+        known.borrow_mut().insert(key, f);
+        f
+    };
     let mut c = total(&p);
     for _ in 0..4 {
-        let next = round(&p, free, cost, &CUTS);
+        let next = round(&p, &free, cost, &CUTS);
         let cn = total(&next);
         if cn < c * (1.0 - SLACK) {
             p = next;
