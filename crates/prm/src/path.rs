@@ -204,12 +204,6 @@ pub(crate) fn check_segments_but(
         if proven.contains(&segment_key(w[0], w[1])) {
             continue;
         }
-        // the yes/no check first (breadth-first: each sample of a free segment covers both of
-        // its sides, about half the evaluations of advancing from one end); where it says no,
-        // the advancing check finds where and what for the reason
-        if cspace.segment_free_exact(w[0], w[1]) {
-            continue;
-        }
         if let Some(stop) = cspace.segment_contact_exact(w[0], w[1]) {
             return Err(blocked_segment(cspace, index, w[0], w[1], stop));
         }

@@ -28,11 +28,11 @@
 //! "costs at most the sub-path?" through [`SegmentCost::at_most`], which for the tip length
 //! answers from two forward kinematics unless the answer is close.
 
-use twolink_cspace::CSpace;
-use twolink_kin::{JointPos, interpolate};
-
 use std::cell::RefCell;
 use std::collections::HashMap;
+
+use twolink_cspace::CSpace;
+use twolink_kin::{JointPos, interpolate};
 
 use crate::path::{Proven, SegmentCost, grid_certifies, segment_key};
 
@@ -51,6 +51,7 @@ const SLACK: f64 = 1e-12;
 
 /// Shortens `path` (at least one waypoint) with the two steps of the module doc, by the segment
 /// cost `cost`.
+///
 /// Also returns the segments the exact continuous check proved free on the way (keys of
 /// [`segment_key`]): the final check of the result need not run that check on them again.
 pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> (Vec<JointPos>, Proven) {
