@@ -353,12 +353,11 @@ fn breakaway_events(
     let min_len = (0.04 / h).round() as usize;
     let back = (ONSET_SEARCH_S / h).round() as usize;
     let ahead = (SLIP_WINDOW_S / h).round() as usize;
-    // what the other joint's motion asks of joint j while j itself stands still, and j's inertia
     // the other joint stands still where its own readings say it is stuck: its smoothed
     // acceleration there is the encoder's noise through a second derivative, not a reaction
-    let o = 1 - j;
-    let other_meas = &log.q_meas_rad[o];
+    let other_meas = &log.q_meas_rad[1 - j];
     let other_stuck = stuck_flags(other_meas, stuck_window_counts(other_meas), (0.015 / h).round() as usize);
+    // what the other joint's motion asks of joint j while j itself stands still, and j's inertia
     let other = |i: usize| -> (f64, f64) {
         let pos = JointPos::new(q[0][i], q[1][i]);
         let (v, a) = if other_stuck[i] {
