@@ -6,6 +6,7 @@ of the call would see no ticks; with the GIL released it ticks throughout. The c
 that the measurement does see a call that holds the GIL.
 """
 
+import math
 import re
 import threading
 import time
@@ -13,11 +14,6 @@ import time
 import pytest
 
 import twolink
-
-
-@pytest.fixture(scope="module")
-def fine_cs(clutter):
-    return twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.15).cspace()
 
 
 def ticks_during(call):
@@ -46,17 +42,27 @@ def ticks_during(call):
     "name",
     ["roadmap", "cspace", "grid"],
 )
-def test_heavy_calls_release_the_gil(name, clutter, clutter_cs, fine_cs):
-    fine = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.12)
-    # the C-space build is optimised even in dev builds: a finer grid keeps the call long
-    finer = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.05)
+def test_heavy_calls_release_the_gil(name, clutter, clutter_cs):
+    # the C-space build is optimised even in dev builds, and a 0.05° grid of the clutter scene
+    # took 63 ms on a fast machine: a 400-vertex star beside it (200 convex pieces) keeps the
+    # call long (0.43 s there)
+    star = [
+        [0.5 + r * math.cos(2 * math.pi * k / 400), 0.3 + r * math.sin(2 * math.pi * k / 400)]
+        for k, r in ((k, 0.06 if k % 2 else 0.03) for k in range(400))
+    ]
+    finer = twolink.Scene(
+        arm=clutter.arm, obstacles=[*clutter.obstacles, twolink.Obstacle.polygon(star)], resolution_deg=0.05
+    )
     q = clutter.queries[0]
     # one long call each (many short calls would let the ticker run between them anyway)
     calls = {
         "roadmap": lambda: twolink.Roadmap.build(clutter_cs, nodes=20000),
         "cspace": lambda: finer.cspace(),
-        "grid": lambda: twolink.plan_grid(fine_cs, q["start_rad"], q["goal_rad"]),
+        # on a 0.05° grid (0.51 s on a fast machine; the 0.15° grid took 65 ms there)
+        "grid": lambda: twolink.plan_grid(grid_cs, q["start_rad"], q["goal_rad"]),
     }
+    if name == "grid":
+        grid_cs = twolink.Scene(arm=clutter.arm, obstacles=clutter.obstacles, resolution_deg=0.05).cspace()
     elapsed, inside = ticks_during(calls[name])
     assert elapsed > 0.1, f"the call should take a while to measure anything ({elapsed:.3f} s)"
     # 1 ms sleeps: dozens per 100 ms of call, where a held GIL allows none
