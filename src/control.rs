@@ -173,7 +173,7 @@ pub struct JointReport {
     pub step_gains: PidParams,
     /// Their step metrics.
     pub tuned: twolink_sim::StepSummary,
-    /// The baseline (thesis lab) gains' metrics on the same plant.
+    /// The baseline (thesis lab) gains' metrics on the same plant, the baseline on both joints.
     pub thesis: twolink_sim::StepSummary,
     /// The worst plant variant.
     pub worst_case: twolink_sim::WorstCase,

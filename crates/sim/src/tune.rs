@@ -138,7 +138,7 @@ pub struct JointTune {
     pub step_params: PidParams,
     /// Their step metrics on the nominal plant.
     pub metrics: StepSummary,
-    /// The baseline gains' metrics on the same plant and test.
+    /// The baseline gains' metrics on the same plant and test (the baseline on both joints).
     pub baseline: StepSummary,
     /// The worst overshoot over the plant variants.
     pub worst: WorstCase,
