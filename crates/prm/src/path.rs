@@ -128,7 +128,28 @@ pub(crate) fn grid_certifies(cspace: &CSpace) -> bool {
 /// grid, is judged by the exact geometry.
 #[inline]
 pub(crate) fn segment_ok(cspace: &CSpace, a: JointPos, b: JointPos) -> bool {
-    (grid_certifies(cspace) && cspace.segment_free(a, b)) || cspace.segment_free_exact(a, b)
+    segment_proof(cspace, a, b).is_some()
+}
+
+/// What proved a segment free in [`segment_ok`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Proof {
+    /// The certified grid's supercover check.
+    Grid,
+    /// The exact continuous check ([`CSpace::segment_free_exact`]).
+    Exact,
+}
+
+/// [`segment_ok`], saying which check proved the segment free (`None`: not free).
+#[inline]
+pub(crate) fn segment_proof(cspace: &CSpace, a: JointPos, b: JointPos) -> Option<Proof> {
+    if grid_certifies(cspace) && cspace.segment_free(a, b) {
+        Some(Proof::Grid)
+    } else if cspace.segment_free_exact(a, b) {
+        Some(Proof::Exact)
+    } else {
+        None
+    }
 }
 
 /// The nearest part–obstacle pair at `q` (`full-link` mode only).

@@ -34,7 +34,7 @@ use std::collections::HashMap;
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
 
-use crate::path::{Proven, SegmentCost, grid_certifies, segment_key};
+use crate::path::{Proof, Proven, SegmentCost, grid_certifies, segment_key, segment_proof};
 
 /// The most waypoints corner cutting grows a path to (a longer input is cut no further).
 pub(crate) const MAX_WAYPOINTS: usize = 64;
@@ -56,21 +56,19 @@ const SLACK: f64 = 1e-12;
 /// [`segment_key`]): the final check of the result need not run that check on them again.
 pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> (Vec<JointPos>, Proven) {
     let mut p = path.to_vec();
-    let certifies = grid_certifies(cspace);
-    if certifies {
+    if grid_certifies(cspace) {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
         p = round(&p, &grid, cost, &CUTS[..4]);
     }
     // `segment_ok`, remembering what the exact check proved
     let proven = RefCell::new(Proven::new());
-    let ok = |a: JointPos, b: JointPos| {
-        (certifies && cspace.segment_free(a, b)) || {
-            let free = cspace.segment_free_exact(a, b);
-            if free {
-                proven.borrow_mut().insert(segment_key(a, b));
-            }
-            free
+    let ok = |a: JointPos, b: JointPos| match segment_proof(cspace, a, b) {
+        Some(Proof::Exact) => {
+            proven.borrow_mut().insert(segment_key(a, b));
+            true
         }
+        Some(Proof::Grid) => true,
+        None => false,
     };
     let p = exact_rounds(p, &ok, cost);
     (p, proven.into_inner())
