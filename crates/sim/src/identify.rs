@@ -59,6 +59,8 @@ const ONSET_SEARCH_S: f64 = 0.25;
 const SLIP_WINDOW_S: f64 = 0.1;
 /// ... or until the reading is this many counts away from the rest.
 const SLIP_COUNTS: f64 = 12.0;
+/// A joint counts as stuck where its reading stays within two counts over ± this long, seconds.
+const STUCK_HALF_WINDOW_S: f64 = 0.015;
 /// The at-rest threshold of the friction model the breakaway belongs to (the lab preset's, which
 /// the `[plant]` table of the result keeps), rad/s.
 const STICK_VELOCITY_RAD_S: f64 = crate::params::lab::STICK_VELOCITY_RAD_S;
@@ -349,14 +351,15 @@ fn breakaway_events(
     let n = meas.len();
     let h = (log.t_s[n - 1] - log.t_s[0]) / (n - 1) as f64;
     let res = stuck_window_counts(meas);
-    let stuck = stuck_flags(meas, res, (0.015 / h).round() as usize);
+    let stuck = stuck_flags(meas, res, (STUCK_HALF_WINDOW_S / h).round() as usize);
     let min_len = (0.04 / h).round() as usize;
     let back = (ONSET_SEARCH_S / h).round() as usize;
     let ahead = (SLIP_WINDOW_S / h).round() as usize;
     // the other joint stands still where its own readings say it is stuck: its smoothed
     // acceleration there is the encoder's noise through a second derivative, not a reaction
     let other_meas = &log.q_meas_rad[1 - j];
-    let other_stuck = stuck_flags(other_meas, stuck_window_counts(other_meas), (0.015 / h).round() as usize);
+    let other_stuck =
+        stuck_flags(other_meas, stuck_window_counts(other_meas), (STUCK_HALF_WINDOW_S / h).round() as usize);
     // what the other joint's motion asks of joint j while j itself stands still, and j's inertia
     let other = |i: usize| -> (f64, f64) {
         let pos = JointPos::new(q[0][i], q[1][i]);
