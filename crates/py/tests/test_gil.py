@@ -43,22 +43,26 @@ def ticks_during(call):
     ["roadmap", "cspace", "grid"],
 )
 def test_heavy_calls_release_the_gil(name, clutter, clutter_cs):
-    # the C-space build is optimised even in dev builds, and a 0.05° grid of the clutter scene
-    # took 63 ms on a fast machine: a 400-vertex star beside it (200 convex pieces) keeps the
-    # call long (0.43 s there)
+    # each call is sized by its work, with a margin of 7-19x over the 0.1 s floor on a fast 2026
+    # machine (dev build): calls of 0.3-0.5 s there were too close to the floor for slower CI
+    # runs to be sure of and faster ones to keep.
+    # The C-space build is optimised even in dev builds, and a 0.05° grid of the clutter scene
+    # took 63 ms: an 800-vertex star beside it (400 convex pieces) on a 0.04° grid keeps the call
+    # long (0.69 s there)
     star = [
-        [0.5 + r * math.cos(2 * math.pi * k / 400), 0.3 + r * math.sin(2 * math.pi * k / 400)]
-        for k, r in ((k, 0.06 if k % 2 else 0.03) for k in range(400))
+        [0.5 + r * math.cos(2 * math.pi * k / 800), 0.3 + r * math.sin(2 * math.pi * k / 800)]
+        for k, r in ((k, 0.06 if k % 2 else 0.03) for k in range(800))
     ]
     finer = twolink.Scene(
-        arm=clutter.arm, obstacles=[*clutter.obstacles, twolink.Obstacle.polygon(star)], resolution_deg=0.05
+        arm=clutter.arm, obstacles=[*clutter.obstacles, twolink.Obstacle.polygon(star)], resolution_deg=0.04
     )
-    q = clutter.queries[0]
+    q = clutter.queries[1]
     # one long call each (many short calls would let the ticker run between them anyway)
     calls = {
-        "roadmap": lambda: twolink.Roadmap.build(clutter_cs, nodes=20000),
+        # 60 000 nodes: 1.9 s there
+        "roadmap": lambda: twolink.Roadmap.build(clutter_cs, nodes=60000),
         "cspace": lambda: finer.cspace(),
-        # on a 0.05° grid (0.51 s on a fast machine; the 0.15° grid took 65 ms there)
+        # the clutter scene's second query on a 0.05° grid: 1.8 s there (its first took 0.49 s)
         "grid": lambda: twolink.plan_grid(grid_cs, q["start_rad"], q["goal_rad"]),
     }
     if name == "grid":

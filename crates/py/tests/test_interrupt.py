@@ -1,7 +1,9 @@
 """Ctrl-C interrupts a long call: it raises KeyboardInterrupt within a fraction of a second.
 
 Each case runs a child Python process that prepares a call taking far longer than the bound
-(tens of seconds in the dev build `make test` uses, seconds in a release build), prints a line
+(20-70 s in the dev build `make test` uses on a fast 2026 machine, seconds in a release build;
+each call is sized by its work, not by a machine's speed: a 0.5 s call flaked on a fast CI
+machine), prints a line
 right before making it, and reports whether it ended by KeyboardInterrupt or by finishing. The
 test sends SIGINT half a second after that line (the call is inside Rust by then: its argument
 conversion takes microseconds) and times the report. A binding that holds the signal until the
@@ -44,19 +46,22 @@ scene = twolink.Scene.from_toml({str(CLUTTER)!r})
 
 # per case: the setup, the long call, and a short call of the same kind made after the interrupt
 CASES = {
+    # 400 000 nodes on a 0.06° C-space: each edge's supercover crosses ~17x the cells of 1°
     "roadmap": (
-        "cs = scene.cspace()",
-        "twolink.Roadmap.build(cs, nodes=400_000, neighbors=30)",
+        "cs = scene.cspace()\n"
+        "fine = twolink.Scene(arm=scene.arm, obstacles=scene.obstacles, resolution_deg=0.06).cspace()",
+        "twolink.Roadmap.build(fine, nodes=400_000, neighbors=30)",
         "twolink.Roadmap.build(cs, nodes=50).stats['nodes']",
     ),
     "grid": (
         "fine = twolink.Scene(arm=scene.arm, obstacles=scene.obstacles, resolution_deg=0.06).cspace()\n"
         "q = scene.queries[0]",
-        "twolink.plan_grid(fine, q['start_rad'], q['goal_rad'])",
+        # the tip-cost A* over the 6000 x 6000 cells (the joint cost finished in 0.48 s)
+        "twolink.plan_grid(fine, q['start_rad'], q['goal_rad'], cost='tip')",
         "twolink.plan_grid(scene.cspace(), q['start_rad'], q['goal_rad']).segments",
     ),
     "simulate": (
-        "traj = twolink.Trajectory([[0.0, 0.0], [1.0, -0.5]], duration_s=500.0)\n"
+        "traj = twolink.Trajectory([[0.0, 0.0], [1.0, -0.5]], duration_s=2000.0)\n"
         "short = twolink.Trajectory([[0.0, 0.0], [1.0, -0.5]], duration_s=0.2)",
         "twolink.simulate(traj)",
         "len(twolink.simulate(short)['t_s'])",
