@@ -69,6 +69,11 @@ fn bench(c: &mut Criterion) {
     c.bench_function("prm/grid_planner", |b| {
         b.iter(|| plan_grid(black_box(&cs), rm.metric(), start, goal, &grid).expect("path"))
     });
+    // the tip path length as the cost: no jump points, every move's cost a tip length
+    let tip = SearchParams { cost: twolink::prm::Cost::Tip, ..grid };
+    c.bench_function("prm/grid_planner_tip", |b| {
+        b.iter(|| plan_grid(black_box(&cs), rm.metric(), start, goal, &tip).expect("path"))
+    });
     // the first two free cells (row-major) whose grid-with-band regions differ
     let [n1, n2] = cs.shape();
     let cells: Vec<[usize; 2]> =

@@ -272,6 +272,9 @@ pub(crate) fn grid_path(
     grid_search(cspace, metric, cost, start, goal, banned, band, jumps)
 }
 
+/// The 8 moves of a cell, `(Δi, Δj)` in cells: the axis moves, then the diagonals.
+const MOVES: [(isize, isize); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+
 /// [`grid_path`] with the jump-point search on (`jumps`, joint cost only) or off.
 #[allow(clippy::too_many_arguments)]
 fn grid_search(
@@ -336,15 +339,56 @@ fn grid_search(
         })
         .fold(0.0f64, f64::max);
     let to_go = CostToGo::new(cost, metric, arm, goal);
+    // the tip cost's bound, the distance from the tip to the goal's tip, separated: joint 1 turns
+    // the arm rigidly, so |tip(q1, q2) − g| = |tip(0, q2) − R(−q1)·g|, with tip(0, q2) kept per
+    // column and R(−q1)·g per row (the cells' points, clamped where they are)
+    let (tip_rows, tip_cols): (Vec<[f64; 2]>, Vec<[f64; 2]>) = if cost == Cost::Tip {
+        let g = arm.tip(goal);
+        let rows = (0..n1)
+            .map(|i| {
+                let (s, c) = (-point(i * n2).q1).sin_cos();
+                [c * g.x - s * g.y, s * g.x + c * g.y]
+            })
+            .collect();
+        let cols = (0..n2)
+            .map(|j| {
+                let t = arm.tip(JointPos::new(0.0, point(j).q2));
+                [t.x, t.y]
+            })
+            .collect();
+        (rows, cols)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let heuristic = |c: usize| -> f64 {
-        let p = point(c);
         match cost {
             Cost::Joint if !clamped => {
+                let p = point(c);
                 let d = p - goal;
                 (octile(d.q1, d.q2) - gap).max(to_go.at(p))
             }
-            _ => to_go.at(p),
+            Cost::Joint => to_go.at(point(c)),
+            Cost::Tip => {
+                let ([x, y], [u, v]) = (tip_cols[c % n2], tip_rows[c / n2]);
+                ((x - u) * (x - u) + (y - v) * (y - v)).sqrt()
+            }
         }
+    };
+    // the tip cost of each move between regular cells, by column and direction (`MOVES`): a
+    // straight joint move's tip path length depends on q2 and the move alone, since joint 1 turns
+    // the whole arm rigidly (`Arm::tip_segment_length` of the same move one row over is the same
+    // integral), so one row of moves serves every row
+    let tip_moves: Vec<[f64; 8]> = if cost == Cost::Tip {
+        (0..m2)
+            .map(|j| {
+                let a = cspace.center(0, j);
+                MOVES.map(|(di, dj)| {
+                    arm.tip_segment_length(a, a + JointPos::new(di as f64 * step, dj as f64 * step))
+                })
+            })
+            .collect()
+    } else {
+        Vec::new()
     };
     let is_banned = |c: usize| !banned.is_empty() && banned.binary_search(&c).is_ok();
     let free = |a: usize, b: usize| cspace.is_free_cell(a, b) && !is_banned(a * n2 + b);
@@ -678,40 +722,41 @@ fn grid_search(
             let (up_i, up_j, dn_i, dn_j) = (i + 1 < n1, j + 1 < n2, i > 0, j > 0);
             let (fi_up, fi_dn) = (up_i && free(i + 1, j), dn_i && free(i - 1, j));
             let (fj_up, fj_dn) = (up_j && free(i, j + 1), dn_j && free(i, j - 1));
+            // `$k` indexes `MOVES`
             macro_rules! push {
-                ($a:expr, $b:expr, $joint_cost:expr) => {{
+                ($a:expr, $b:expr, $joint_cost:expr, $k:expr) => {{
                     let d = $a * n2 + $b;
                     let c_ab = match cost {
                         Cost::Joint => $joint_cost,
-                        Cost::Tip => arm.tip_segment_length(point(c), point(d)),
+                        Cost::Tip => tip_moves[j][$k],
                     };
                     relax!(d, gu + c_ab, cell);
                 }};
             }
             if fi_up {
-                push!(i + 1, j, ax1);
+                push!(i + 1, j, ax1, 0);
             }
             if fi_dn {
-                push!(i - 1, j, ax1);
+                push!(i - 1, j, ax1, 1);
             }
             if fj_up {
-                push!(i, j + 1, ax2);
+                push!(i, j + 1, ax2, 2);
             }
             if fj_dn {
-                push!(i, j - 1, ax2);
+                push!(i, j - 1, ax2, 3);
             }
             // a diagonal needs both side cells free (the supercover through the shared corner)
             if fi_up && fj_up && free(i + 1, j + 1) {
-                push!(i + 1, j + 1, diag);
+                push!(i + 1, j + 1, diag, 4);
             }
             if fi_up && fj_dn && free(i + 1, j - 1) {
-                push!(i + 1, j - 1, diag);
+                push!(i + 1, j - 1, diag, 5);
             }
             if fi_dn && fj_up && free(i - 1, j + 1) {
-                push!(i - 1, j + 1, diag);
+                push!(i - 1, j + 1, diag, 6);
             }
             if fi_dn && fj_dn && free(i - 1, j - 1) {
-                push!(i - 1, j - 1, diag);
+                push!(i - 1, j - 1, diag, 7);
             }
         }
         None
@@ -917,51 +962,57 @@ mod tests {
     fn grid_path_is_optimal_against_dijkstra_and_free() {
         let cs = cluttered();
         let m = JointMetric::default();
+        let arm = cs.checker().arm();
         // from the folded-down corridor (q2 ≈ −2.8) across the circles' bands to q2 ≈ 2.8
         let (a, b) = (JointPos::new(-2.5, -2.8), JointPos::new(2.6, 2.8));
         assert!(cs.is_free(a) && cs.is_free(b) && !cs.segment_free(a, b));
-        let (path, total, _) = grid_path(&cs, &m, Cost::Joint, a, b, &[], false).unwrap();
-        // the merged path has the same length as the cost A* found
-        assert!((m.path_length(&path) - total).abs() < 1e-9);
-        assert!(path.windows(2).all(|w| cs.segment_free(w[0], w[1])));
-        // an independent Dijkstra over the cells, moves accepted by cspace's segment check
-        let [n1, n2] = usable_cells(&cs);
-        let (sa, sb) = (cs.cell_of(a).unwrap(), cs.cell_of(b).unwrap());
-        let mut dist = vec![f64::INFINITY; n1 * n2];
-        // non-negative floats order like their bit patterns
-        let mut heap = std::collections::BinaryHeap::new();
-        let s0 = sa[0] * n2 + sa[1];
-        dist[s0] = m.distance(a, cs.center(sa[0], sa[1]));
-        heap.push(std::cmp::Reverse((dist[s0].to_bits(), s0)));
-        while let Some(std::cmp::Reverse((d, u))) = heap.pop() {
-            if f64::from_bits(d) > dist[u] {
-                continue;
-            }
-            let (i, j) = (u / n2, u % n2);
-            for (di, dj) in [(-1i64, -1i64), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
-                let (x, y) = (i as i64 + di, j as i64 + dj);
-                if x < 0 || y < 0 || x >= n1 as i64 || y >= n2 as i64 {
+        // both costs: the tip cost's moves come from a table by column, its bound from one by row
+        // and one by column; the Dijkstra below measures every move with the arm itself
+        for (cost, slack) in
+            [(Cost::Joint, 3.0 * cs.resolution_rad()), (Cost::Tip, 3.0 * cs.resolution_rad() * 0.9)]
+        {
+            let (path, total, _) = grid_path(&cs, &m, cost, a, b, &[], false).unwrap();
+            let measure = |p: &[JointPos]| crate::path::path_cost(cost, &m, arm, p);
+            // the merged path has the same cost as the A* found
+            assert!((measure(&path) - total).abs() < 1e-9, "{cost:?}");
+            assert!(path.windows(2).all(|w| cs.segment_free(w[0], w[1])));
+            // an independent Dijkstra over the cells, moves accepted by cspace's segment check
+            let [n1, n2] = usable_cells(&cs);
+            let (sa, sb) = (cs.cell_of(a).unwrap(), cs.cell_of(b).unwrap());
+            let mut dist = vec![f64::INFINITY; n1 * n2];
+            // non-negative floats order like their bit patterns
+            let mut heap = std::collections::BinaryHeap::new();
+            let s0 = sa[0] * n2 + sa[1];
+            dist[s0] = segment_cost(cost, &m, arm, a, cs.center(sa[0], sa[1]));
+            heap.push(std::cmp::Reverse((dist[s0].to_bits(), s0)));
+            while let Some(std::cmp::Reverse((d, u))) = heap.pop() {
+                if f64::from_bits(d) > dist[u] {
                     continue;
                 }
-                let v = x as usize * n2 + y as usize;
-                let (p, q) = (cs.center(i, j), cs.center(x as usize, y as usize));
-                let dv = dist[u] + m.distance(p, q);
-                if cs.is_free_cell(x as usize, y as usize) && cs.segment_free(p, q) && dv < dist[v] {
-                    dist[v] = dv;
-                    heap.push(std::cmp::Reverse((dv.to_bits(), v)));
+                let (i, j) = (u / n2, u % n2);
+                for (di, dj) in [(-1i64, -1i64), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+                    let (x, y) = (i as i64 + di, j as i64 + dj);
+                    if x < 0 || y < 0 || x >= n1 as i64 || y >= n2 as i64 {
+                        continue;
+                    }
+                    let v = x as usize * n2 + y as usize;
+                    let (p, q) = (cs.center(i, j), cs.center(x as usize, y as usize));
+                    let dv = dist[u] + segment_cost(cost, &m, arm, p, q);
+                    if cs.is_free_cell(x as usize, y as usize) && cs.segment_free(p, q) && dv < dist[v] {
+                        dist[v] = dv;
+                        heap.push(std::cmp::Reverse((dv.to_bits(), v)));
+                    }
                 }
             }
+            let dijkstra = dist[sb[0] * n2 + sb[1]] + segment_cost(cost, &m, arm, cs.center(sb[0], sb[1]), b);
+            // A* may also enter through a neighbour cell of the goal's: never worse
+            assert!(total <= dijkstra + 1e-9 && total > dijkstra - slack, "{cost:?}: {total} vs {dijkstra}");
+            let params = SearchParams { cost, shortcut: false, ..Default::default() };
+            let p = plan_grid(&cs, &m, a, b, &params).unwrap();
+            assert!((measure(&p.waypoints) - total).abs() < 1e-9);
+            let s = plan_grid(&cs, &m, a, b, &SearchParams { shortcut: true, ..params }).unwrap();
+            assert!(measure(&s.waypoints) <= total + 1e-12);
         }
-        let dijkstra = dist[sb[0] * n2 + sb[1]] + m.distance(cs.center(sb[0], sb[1]), b);
-        // A* may also enter through a neighbour cell of the goal's: never worse
-        assert!(
-            total <= dijkstra + 1e-9 && total > dijkstra - 3.0 * cs.resolution_rad(),
-            "{total} vs {dijkstra}"
-        );
-        let p = plan_grid(&cs, &m, a, b, &SearchParams { shortcut: false, ..Default::default() }).unwrap();
-        assert!((p.joint_length_rad - total).abs() < 1e-9);
-        let s = plan_grid(&cs, &m, a, b, &SearchParams::default()).unwrap();
-        assert!(s.joint_length_rad <= total + 1e-12);
     }
 
     #[test]
