@@ -62,6 +62,10 @@ fn bench(c: &mut Criterion) {
         let raw = SearchParams { shortcut: false, ..astar };
         b.iter(|| rm.query(black_box(&cs), start, goal, &raw, &mut rng).expect("path"))
     });
+    c.bench_function("prm/query_astar_tip_shortcut", |b| {
+        let tip = SearchParams { cost: twolink::prm::Cost::Tip, ..astar };
+        b.iter(|| rm.query(black_box(&cs), start, goal, &tip, &mut rng).expect("path"))
+    });
     c.bench_function("prm/query_random_walk_shortcut", |b| {
         b.iter(|| rm.query(black_box(&cs), start, goal, &walk, &mut seeded(1)).expect("path"))
     });

@@ -118,12 +118,19 @@ impl Arm {
     /// let len = arm.tip_segment_length(JointPos::new(0.0, 0.0), JointPos::new(1.0, 0.0));
     /// assert!((len - 0.9).abs() < 1e-12);
     /// ```
+    ///
+    /// The tip speed along the segment depends on q2 alone (joint 1 turns the arm rigidly): with
+    /// `d = b − a`, `|J(q)·d|² = a1²·d1² + a2²·(d1 + d2)² + 2·a1·a2·d1·(d1 + d2)·cos q2`, so each
+    /// node costs one cosine (the tests hold the length to a dense chord sum of forward kinematics).
     pub fn tip_segment_length(&self, a: JointPos, b: JointPos) -> f64 {
-        let d = (b - a).to_vector();
-        let span = d.x.abs().max(d.y.abs());
+        let d = b - a;
+        let span = d.q1.abs().max(d.q2.abs());
         if span == 0.0 {
             return 0.0;
         }
+        let (a1, a2) = (self.a1(), self.a2());
+        let d12 = d.q1 + d.q2;
+        let (base, cross) = (a1 * a1 * d.q1 * d.q1 + a2 * a2 * d12 * d12, 2.0 * a1 * a2 * d.q1 * d12);
         let pieces = (span / 0.05).ceil().max(1.0) as usize;
         let h = 1.0 / pieces as f64;
         // Gauss–Legendre nodes/weights on [-1, 1]
@@ -134,7 +141,9 @@ impl Arm {
             let mid = (k as f64 + 0.5) * h;
             for (x, w) in X.iter().zip(W) {
                 let s = mid + 0.5 * h * x;
-                sum += w * (self.jacobian(interpolate(a, b, s)) * d).norm();
+                let q2 = interpolate(a, b, s).q2;
+                // rounding can take a vanishing speed's square a hair below 0
+                sum += w * (base + cross * q2.cos()).max(0.0).sqrt();
             }
         }
         0.5 * h * sum

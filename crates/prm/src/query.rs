@@ -70,19 +70,21 @@ impl Attached<'_> {
         }
     }
 
-    /// Pushes `(v, joint length)` for each edge out of `u`.
-    fn for_each_edge(&self, u: usize, mut f: impl FnMut(usize, f64)) {
+    /// Pushes `(v, joint length, position)` for each edge out of `u`: `position` is a roadmap
+    /// edge's index into [`Roadmap::tip_lengths`], `None` for a start or goal link.
+    fn for_each_edge(&self, u: usize, mut f: impl FnMut(usize, f64, Option<usize>)) {
         if u < self.rm.nodes.len() {
-            for &(v, len) in self.rm.neighbors(u as u32) {
+            let (from, edges) = self.rm.neighbors_from(u as u32);
+            for (k, &(v, len)) in edges.iter().enumerate() {
                 if self.banned.is_empty() || self.banned.binary_search(&(u, v as usize)).is_err() {
-                    f(v as usize, len);
+                    f(v as usize, len, Some(from + k));
                 }
             }
         }
         if self.has_link[u] {
             let from = self.links.partition_point(|l| l.0 < u);
             for l in self.links[from..].iter().take_while(|l| l.0 == u) {
-                f(l.1, l.2);
+                f(l.1, l.2, None);
             }
         }
     }
@@ -257,12 +259,14 @@ impl Roadmap {
 
     fn astar(&self, g: &Attached<'_>, arm: &Arm, cost: Cost) -> Option<(Vec<usize>, f64)> {
         let to_go = CostToGo::new(cost, self.metric(), arm, g.goal_q);
+        let tips = if cost == Cost::Tip { self.tip_lengths(arm) } else { &[] };
         let successors = |u: usize, out: &mut Vec<(usize, f64)>| {
             let pu = g.pos(u);
-            g.for_each_edge(u, |v, len| {
-                let c = match cost {
-                    Cost::Joint => len,
-                    Cost::Tip => arm.tip_segment_length(pu, g.pos(v)),
+            g.for_each_edge(u, |v, len, at| {
+                let c = match (cost, at) {
+                    (Cost::Joint, _) => len,
+                    (Cost::Tip, Some(k)) => tips[k],
+                    (Cost::Tip, None) => arm.tip_segment_length(pu, g.pos(v)),
                 };
                 out.push((v, c));
             });
@@ -280,7 +284,7 @@ impl Roadmap {
     ) -> Option<Vec<usize>> {
         let metric = *self.metric();
         let to_go = CostToGo::new(params.cost, &metric, arm, g.goal_q);
-        let neighbors = |u: usize, out: &mut Vec<usize>| g.for_each_edge(u, |v, _| out.push(v));
+        let neighbors = |u: usize, out: &mut Vec<usize>| g.for_each_edge(u, |v, _, _| out.push(v));
         let h = |v: usize| to_go.at(g.pos(v));
         let cost = |p: &[usize]| {
             let q: Vec<JointPos> = p.iter().map(|&u| g.pos(u)).collect();

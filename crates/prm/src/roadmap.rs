@@ -14,10 +14,12 @@
 //! A roadmap is tied to the C-space it was built on by `CSpace::fingerprint`; queries and
 //! [`Roadmap::load`](crate::Roadmap::load) refuse another scene.
 
+use std::sync::OnceLock;
+
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 use twolink_cspace::CSpace;
-use twolink_kin::{JointMetric, JointPos};
+use twolink_kin::{Arm, JointMetric, JointPos};
 
 use crate::knn::Nearest;
 use crate::spec::RoadmapParams;
@@ -98,6 +100,10 @@ pub struct Roadmap {
     /// index, each with the edge's joint-space length.
     offsets: Vec<u32>,
     adj: Vec<(u32, f64)>,
+    /// Each entry of `adj`'s tip path length ([`Arm::tip_segment_length`]), computed by the
+    /// first query with the tip cost (a query's A* would otherwise integrate thousands of edges
+    /// again; the arm is the C-space's, which queries check by fingerprint).
+    tip_lengths: OnceLock<Vec<f64>>,
     pub(crate) nearest: Nearest,
     pub(crate) stats: RoadmapStats,
 }
@@ -249,7 +255,49 @@ impl Roadmap {
             draws,
         };
         let nearest = nearest.unwrap_or_else(|| Nearest::from_points(params.metric, &nodes));
-        Roadmap { scene, params, cells, nodes, edges, offsets, adj, nearest, stats }
+        Roadmap {
+            scene,
+            params,
+            cells,
+            nodes,
+            edges,
+            offsets,
+            adj,
+            tip_lengths: OnceLock::new(),
+            nearest,
+            stats,
+        }
+    }
+
+    /// The tip path length of every entry of the adjacency, in its order: `adj[k]`'s is `[k]`
+    /// (see `tip_lengths`). Each edge is integrated once, for its lower end, and its higher end
+    /// finds it by a binary search in the lower end's sorted neighbours.
+    pub(crate) fn tip_lengths(&self, arm: &Arm) -> &[f64] {
+        self.tip_lengths.get_or_init(|| {
+            let mut out = vec![0.0; self.adj.len()];
+            for u in 0..self.nodes.len() {
+                let (from, to) = (self.offsets[u] as usize, self.offsets[u + 1] as usize);
+                for k in from..to {
+                    let v = self.adj[k].0 as usize;
+                    // every edge is in both ends' lists (`assemble`), so the lower end's entry
+                    // is found; integrating again would give the same length
+                    let lower = (v < u)
+                        .then(|| self.neighbors(v as u32).binary_search_by_key(&(u as u32), |e| e.0).ok())
+                        .flatten();
+                    out[k] = match lower {
+                        Some(at) => out[self.offsets[v] as usize + at],
+                        None => arm.tip_segment_length(self.nodes[u], self.nodes[v]),
+                    };
+                }
+            }
+            out
+        })
+    }
+
+    /// Node `u`'s neighbours as [`Roadmap::neighbors`], with their positions in the adjacency
+    /// (the index into [`Roadmap::tip_lengths`]).
+    pub(crate) fn neighbors_from(&self, u: u32) -> (usize, &[(u32, f64)]) {
+        (self.offsets[u as usize] as usize, self.neighbors(u))
     }
 
     /// Node, edge and component counts.
