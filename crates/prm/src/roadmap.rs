@@ -408,4 +408,29 @@ mod tests {
         assert_eq!(components(5, &[[0, 1], [1, 2], [3, 4]]), (2, 3));
         assert_eq!(components(4, &[[2, 3]]), (3, 2));
     }
+
+    #[test]
+    fn tip_lengths_are_each_edges_tip_length_both_ways() {
+        use rand::SeedableRng;
+        use twolink_cspace::{CSpaceParams, ObstacleSpec, Obstacles};
+        let arm = Arm::sim();
+        let specs = [ObstacleSpec::Circle { name: None, center_m: [0.6, 0.2], radius_m: 0.08 }];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        let params = CSpaceParams { resolution_rad: 2f64.to_radians(), ..Default::default() };
+        let cs = CSpace::build(&arm, &obstacles, &params).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let rm = Roadmap::build(&cs, &RoadmapParams { nodes: 300, ..Default::default() }, &mut rng).unwrap();
+        let tips = rm.tip_lengths(&arm);
+        assert_eq!(tips.len(), 2 * rm.stats().edges);
+        for u in 0..rm.nodes.len() as u32 {
+            let (from, edges) = rm.neighbors_from(u);
+            for (k, &(v, _)) in edges.iter().enumerate() {
+                // integrated from the lower end: the reverse direction agrees to rounding
+                let want = arm.tip_segment_length(rm.nodes[u as usize], rm.nodes[v as usize]);
+                assert!((tips[from + k] - want).abs() <= 1e-12 * want.max(1.0), "{u} → {v}");
+            }
+        }
+        // the cache is filled once: a second call returns the same slice
+        assert!(std::ptr::eq(tips, rm.tip_lengths(&arm)));
+    }
 }
