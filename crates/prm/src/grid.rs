@@ -72,15 +72,16 @@ pub fn plan_grid(
     if metric.distance(start, goal) <= COINCIDE_RAD {
         // as `Roadmap::query` answers: even a free start no straight segment can leave is its own
         // path
-        return finish(cspace, metric, arm, vec![start], params, Source::Grid);
+        return finish(cspace, metric, arm, vec![start], params, Source::Grid, Proven::new());
     }
     let Some((raw, _)) = grid_route(cspace, metric, params.cost, start, goal)? else {
         return Err(NoPath::separated(cspace));
     };
-    finish(cspace, metric, arm, raw, params, Source::Grid)
+    finish(cspace, metric, arm, raw, params, Source::Grid, Proven::new())
 }
 
-/// Shortcuts (if asked), checks and measures a found path.
+/// Shortcuts (if asked), checks and measures a found path. `given`: segments of `raw` the exact
+/// check proved free before (see [`shortcut`]).
 pub(crate) fn finish(
     cspace: &CSpace,
     metric: &JointMetric,
@@ -88,11 +89,12 @@ pub(crate) fn finish(
     raw: Vec<JointPos>,
     params: &SearchParams,
     source: Source,
+    given: Proven,
 ) -> Result<PathPlan, NoPath> {
     let (waypoints, proven) = if params.shortcut {
-        shortcut(cspace, &raw, &SegmentCost { cost: params.cost, metric, arm })
+        shortcut(cspace, &raw, &SegmentCost { cost: params.cost, metric, arm }, given)
     } else {
-        (raw.clone(), Proven::new())
+        (raw.clone(), given)
     };
     // the planner never returns a colliding path: the exact check of what goes out (once per
     // segment: the shortcut's exact checks count)

@@ -23,8 +23,8 @@ use crate::direct::{DirectParams, plan_direct};
 use crate::grid::{finish, grid_route, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
 use crate::path::{
-    COINCIDE_RAD, CostToGo, PathPlan, Source, check_config, grid_certifies, path_cost, segment_cost,
-    segment_ok,
+    COINCIDE_RAD, CostToGo, PathPlan, Proof, Proven, Source, check_config, grid_certifies, path_cost,
+    segment_cost, segment_key, segment_ok, segment_proof,
 };
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
@@ -52,6 +52,8 @@ struct Attached<'a> {
     k: usize,
     /// Edges `(u, v)` (both directions, sorted) the exact check refused: skipped by the search.
     banned: Vec<(usize, usize)>,
+    /// The links the exact check proved free (both directions), for the path's final check.
+    proven: Proven,
 }
 
 impl Attached<'_> {
@@ -160,7 +162,7 @@ impl Roadmap {
         let arm = cspace.checker().arm();
         if self.metric().distance(start, goal) <= COINCIDE_RAD {
             let source = if params.method == Method::RandomWalk { Source::RandomWalk } else { Source::Astar };
-            return finish(cspace, self.metric(), arm, vec![start], params, source);
+            return finish(cspace, self.metric(), arm, vec![start], params, source, Proven::new());
         }
         let mut g = self.attach(cspace, start, goal);
         // a grid that does not certify its cells may have roadmap edges that collide between
@@ -193,7 +195,8 @@ impl Roadmap {
         match found {
             Some((nodes, source)) => {
                 let raw: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
-                finish(cspace, self.metric(), arm, raw, params, source)
+                let proven = std::mem::take(&mut g.proven);
+                finish(cspace, self.metric(), arm, raw, params, source, proven)
             }
             None if params.fallback == Fallback::Grid => {
                 plan_grid(cspace, self.metric(), start, goal, params)
@@ -215,6 +218,7 @@ impl Roadmap {
         let start_idx = s_node.unwrap_or(n);
         let goal_idx = g_node.unwrap_or(n + 1);
         let mut links = Vec::new();
+        let mut proven = Proven::new();
         let add = |links: &mut Vec<(usize, usize, f64)>, a: usize, b: usize, len: f64| {
             links.push((a, b, len));
             links.push((b, a, len));
@@ -224,7 +228,12 @@ impl Roadmap {
             let mut count = 0;
             for &(_, v) in &found {
                 let p = self.nodes[v as usize];
-                if segment_ok(cspace, q, p) {
+                if let Some(proof) = segment_proof(cspace, q, p) {
+                    if proof == Proof::Exact {
+                        // the link in either direction, as a path may use it
+                        proven.insert(segment_key(q, p));
+                        proven.insert(segment_key(p, q));
+                    }
                     add(links, idx, v as usize, self.metric().distance(q, p));
                     count += 1;
                 }
@@ -254,6 +263,7 @@ impl Roadmap {
             goal_links,
             k,
             banned: Vec::new(),
+            proven,
         }
     }
 

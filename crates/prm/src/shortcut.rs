@@ -19,7 +19,8 @@
 //! (each accepted change lowers the cost). The rounds ask about many segments more than once (a
 //! round ends with step 1 on the path the next one starts with): each segment is tested once and
 //! its answer kept, and the segments the exact check proved free are handed to the final check
-//! of the result, which does not check them again.
+//! of the result, which does not check them again: with them the query's start and goal links
+//! that it proved, and the parts of proven segments that corner cuts keep.
 //!
 //! **Bounded work.** Each corner cut adds a waypoint, and under the tip cost step 1 rarely takes
 //! them away again (a curved joint path can have a shorter tip path than the straight joint
@@ -54,14 +55,24 @@ const SLACK: f64 = 1e-12;
 ///
 /// Also returns the segments the exact continuous check proved free on the way (keys of
 /// [`segment_key`]): the final check of the result need not run that check on them again.
-pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -> (Vec<JointPos>, Proven) {
+///
+/// `given` holds segments of `path` the exact check proved before (a query's start and goal
+/// links): with the segments proved here, and the parts of proven segments that a corner cut
+/// keeps (`a–a'` of a proven `a–v`: every configuration of the part is one of the whole's, to
+/// rounding of `a'`, ulps against the check's ε/2 of slack), they are handed back.
+pub(crate) fn shortcut(
+    cspace: &CSpace,
+    path: &[JointPos],
+    cost: &SegmentCost,
+    given: Proven,
+) -> (Vec<JointPos>, Proven) {
     let mut p = path.to_vec();
     if grid_certifies(cspace) {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
-        p = round(&p, &grid, cost, &CUTS[..4]);
+        p = round(&p, &grid, cost, &CUTS[..4], &|_: Part| {});
     }
     // `segment_ok`, remembering what the exact check proved
-    let proven = RefCell::new(Proven::new());
+    let proven = RefCell::new(given);
     let ok = |a: JointPos, b: JointPos| match segment_proof(cspace, a, b) {
         Some(Proof::Exact) => {
             proven.borrow_mut().insert(segment_key(a, b));
@@ -70,17 +81,28 @@ pub(crate) fn shortcut(cspace: &CSpace, path: &[JointPos], cost: &SegmentCost) -
         Some(Proof::Grid) => true,
         None => false,
     };
-    let p = exact_rounds(p, &ok, cost);
+    let part = |(whole, part): Part| {
+        let mut proven = proven.borrow_mut();
+        if proven.contains(&segment_key(whole.0, whole.1)) {
+            proven.insert(segment_key(part.0, part.1));
+        }
+    };
+    let p = exact_rounds(p, &ok, cost, &part);
     (p, proven.into_inner())
 }
+
+/// A segment a corner cut keeps part of, and the part: `((a, v), (a, a'))` or `((v, b), (b', b))`.
+pub(crate) type Part = ((JointPos, JointPos), (JointPos, JointPos));
 
 /// The exact rounds of the module doc with the segment test `free`: steps 1 and 2 (cut fractions
 /// down to 1/64) while the cost drops by more than 0.1 %, at most four times. Never costs more
 /// than `path`. The roadmap's and the grid's shortcutting end with it, and so does `direct`'s.
+/// `part` hears of each part of a segment that a corner cut keeps.
 pub(crate) fn exact_rounds(
     mut p: Vec<JointPos>,
     free: &impl Fn(JointPos, JointPos) -> bool,
     cost: &SegmentCost,
+    part: &impl Fn(Part),
 ) -> Vec<JointPos> {
     let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     // the rounds ask about the same segments again (a round ends with step 1 on the path the
@@ -97,7 +119,7 @@ pub(crate) fn exact_rounds(
     };
     let mut c = total(&p);
     for _ in 0..4 {
-        let next = round(&p, &free, cost, &CUTS);
+        let next = round(&p, &free, cost, &CUTS, part);
         let cn = total(&next);
         if cn < c * (1.0 - SLACK) {
             p = next;
@@ -119,13 +141,14 @@ fn round(
     free: &impl Fn(JointPos, JointPos) -> bool,
     cost: &SegmentCost,
     cuts: &[f64],
+    part: &impl Fn(Part),
 ) -> Vec<JointPos> {
     let mut p = farthest_visible(free, path, cost);
     let total: f64 = p.windows(2).map(|w| cost.of(w[0], w[1])).sum();
     let min_gain = total * MIN_CUT_GAIN;
     for _ in 0..2 {
         let before = p.len();
-        p = cut_corners(free, &p, cost, cuts, min_gain);
+        p = cut_corners(free, &p, cost, cuts, min_gain, part);
         if p.len() == before {
             break;
         }
@@ -174,6 +197,7 @@ fn cut_corners(
     cost: &SegmentCost,
     cuts: &[f64],
     min_gain: f64,
+    part: &impl Fn(Part),
 ) -> Vec<JointPos> {
     if path.len() <= 2 {
         return path.to_vec();
@@ -202,6 +226,8 @@ fn cut_corners(
         }
         match cut {
             Some((a2, b2)) => {
+                part(((a, v), (a, a2)));
+                part(((v, b), (b2, b)));
                 out.push(a2);
                 out.push(b2);
             }
