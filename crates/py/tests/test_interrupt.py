@@ -1,7 +1,7 @@
 """Ctrl-C interrupts a long call: it raises KeyboardInterrupt within a fraction of a second.
 
 Each case runs a child Python process that prepares a call taking far longer than the bound
-(20-70 s in the dev build `make test` uses on a fast 2026 machine, seconds in a release build;
+(6-20 s in the dev build `make test` uses on a fast 2026 machine, seconds in a release build;
 each call is sized by its work, not by a machine's speed: a 0.5 s call flaked on a fast CI
 machine), prints a line
 right before making it, and reports whether it ended by KeyboardInterrupt or by finishing. The
@@ -56,7 +56,7 @@ CASES = {
     "grid": (
         "fine = twolink.Scene(arm=scene.arm, obstacles=scene.obstacles, resolution_deg=0.06).cspace()\n"
         "q = scene.queries[0]",
-        # the tip-cost A* over the 6000 x 6000 cells (the joint cost finished in 0.48 s)
+        # the tip-cost A* over the 5834 x 5834 cells of 0.06°: 6-9 s (the joint cost finished in 0.48 s)
         "twolink.plan_grid(fine, q['start_rad'], q['goal_rad'], cost='tip')",
         "twolink.plan_grid(scene.cspace(), q['start_rad'], q['goal_rad']).segments",
     ),
