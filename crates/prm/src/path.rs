@@ -225,13 +225,14 @@ pub(crate) fn check_segments_but(
         if proven.contains(&segment_key(w[0], w[1])) {
             continue;
         }
-        // on a certified grid every segment that reaches this check was proven free on its way
-        // here (by the grid, by the exact check of a start or goal link, or as part of a longer
+        // on a certified grid every segment of a planned path was proven free on its way here
+        // (by the grid, by the exact check of a start or goal link, or as part of a longer
         // segment a corner cut shortened), so a refusal is all but impossible: the yes/no form
-        // of the exact check proves it with about half the evaluations of the advancing form
-        // (each of its samples covers both of its sides), and only a refusal pays for the
-        // advancing form, which says where the segment stops. A centre-tested grid's paths do
-        // fail here (its repairs rely on it), so they go to the advancing form at once
+        // of the exact check proves it with fewer evaluations than the advancing form (each of
+        // its samples covers both of its sides), and only a refusal (a hand-given segment
+        // through an obstacle, found after a few evaluations) pays for the advancing form as
+        // well, which says where the segment stops. A centre-tested grid's paths do fail here
+        // (its repairs rely on it), so they go to the advancing form at once
         if grid_certifies(cspace) && cspace.segment_free_exact(w[0], w[1]) {
             continue;
         }
