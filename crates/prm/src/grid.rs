@@ -342,14 +342,16 @@ fn grid_search(
         .fold(0.0f64, f64::max);
     let to_go = CostToGo::new(cost, metric, arm, goal);
     // the tip cost's bound, the distance from the tip to the goal's tip, separated: joint 1 turns
-    // the arm rigidly, so |tip(q1, q2) − g| = |tip(0, q2) − R(−q1)·g|, with tip(0, q2) kept per
-    // column and R(−q1)·g per row (the cells' points, clamped where they are)
+    // the arm rigidly, so |tip(q1, q2) − g| = |link1_from_world(q1)·g − tip(0, q2)| (at q1 = 0
+    // link 1's frame is the world's), with the goal's tip in link 1's frame kept per row and
+    // tip(0, q2) per column (the cells' points, clamped where they are)
     let (tip_rows, tip_cols): (Vec<[f64; 2]>, Vec<[f64; 2]>) = if cost == Cost::Tip {
         let g = arm.tip(goal);
         let rows = (0..n1)
             .map(|i| {
-                let (s, c) = (-point(i * n2).q1).sin_cos();
-                [c * g.x - s * g.y, s * g.x + c * g.y]
+                let poses = arm.link_poses(JointPos::new(point(i * n2).q1, 0.0));
+                let g1 = poses.world_from_link1.inverse_transform_point(&g);
+                [g1.x, g1.y]
             })
             .collect();
         let cols = (0..n2)
