@@ -274,6 +274,44 @@ pub(crate) fn grid_path(
     grid_search(cspace, metric, cost, start, goal, banned, band, jumps)
 }
 
+/// The tip cost's bound to `goal` at every cell's point ([`CSpace::point`]): the distance from
+/// the tip to the goal's tip, separated. Joint 1 turns the arm rigidly, so
+/// `|tip(q1, q2) − g| = |link1_from_world(q1)·g − tip(0, q2)|` (at q1 = 0 link 1's frame is the
+/// world's): the goal's tip in link 1's frame is kept per row, `tip(0, q2)` per column.
+struct TipBound {
+    rows: Vec<[f64; 2]>,
+    cols: Vec<[f64; 2]>,
+}
+
+impl TipBound {
+    fn new(cspace: &CSpace, goal: JointPos) -> TipBound {
+        let arm = cspace.checker().arm();
+        let [n1, n2] = cspace.shape();
+        let g = arm.tip(goal);
+        let rows = (0..n1)
+            .map(|i| {
+                let poses = arm.link_poses(JointPos::new(cspace.point(i, 0).q1, 0.0));
+                let g1 = poses.world_from_link1.inverse_transform_point(&g);
+                [g1.x, g1.y]
+            })
+            .collect();
+        let cols = (0..n2)
+            .map(|j| {
+                let t = arm.tip(JointPos::new(0.0, cspace.point(0, j).q2));
+                [t.x, t.y]
+            })
+            .collect();
+        TipBound { rows, cols }
+    }
+
+    /// The bound at cell `(i, j)`'s point.
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        let ([x, y], [u, v]) = (self.cols[j], self.rows[i]);
+        ((x - u) * (x - u) + (y - v) * (y - v)).sqrt()
+    }
+}
+
 /// The 8 moves of a cell, `(Δi, Δj)` in cells: the axis moves, then the diagonals.
 const MOVES: [(isize, isize); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
 
@@ -341,29 +379,7 @@ fn grid_search(
         })
         .fold(0.0f64, f64::max);
     let to_go = CostToGo::new(cost, metric, arm, goal);
-    // the tip cost's bound, the distance from the tip to the goal's tip, separated: joint 1 turns
-    // the arm rigidly, so |tip(q1, q2) − g| = |link1_from_world(q1)·g − tip(0, q2)| (at q1 = 0
-    // link 1's frame is the world's), with the goal's tip in link 1's frame kept per row and
-    // tip(0, q2) per column (the cells' points, clamped where they are)
-    let (tip_rows, tip_cols): (Vec<[f64; 2]>, Vec<[f64; 2]>) = if cost == Cost::Tip {
-        let g = arm.tip(goal);
-        let rows = (0..n1)
-            .map(|i| {
-                let poses = arm.link_poses(JointPos::new(point(i * n2).q1, 0.0));
-                let g1 = poses.world_from_link1.inverse_transform_point(&g);
-                [g1.x, g1.y]
-            })
-            .collect();
-        let cols = (0..n2)
-            .map(|j| {
-                let t = arm.tip(JointPos::new(0.0, point(j).q2));
-                [t.x, t.y]
-            })
-            .collect();
-        (rows, cols)
-    } else {
-        (Vec::new(), Vec::new())
-    };
+    let tip_bound = (cost == Cost::Tip).then(|| TipBound::new(cspace, goal));
     let heuristic = |c: usize| -> f64 {
         match cost {
             Cost::Joint if !clamped => {
@@ -372,10 +388,7 @@ fn grid_search(
                 (octile(d.q1, d.q2) - gap).max(to_go.at(p))
             }
             Cost::Joint => to_go.at(point(c)),
-            Cost::Tip => {
-                let ([x, y], [u, v]) = (tip_cols[c % n2], tip_rows[c / n2]);
-                ((x - u) * (x - u) + (y - v) * (y - v)).sqrt()
-            }
+            Cost::Tip => tip_bound.as_ref().map_or_else(|| to_go.at(point(c)), |b| b.at(c / n2, c % n2)),
         }
     };
     // the tip cost of each move between regular cells, by column and direction (`MOVES`): a
@@ -932,6 +945,21 @@ mod tests {
         let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
         let params = CSpaceParams { resolution_rad: 3f64.to_radians(), ..Default::default() };
         CSpace::build(&arm, &obstacles, &params).unwrap()
+    }
+
+    #[test]
+    fn tip_bound_is_the_tip_distance_to_the_goal_at_every_cell() {
+        let cs = cluttered();
+        let arm = cs.checker().arm();
+        let [n1, n2] = cs.shape();
+        for goal in [JointPos::new(2.6, 2.8), JointPos::new(-1.0, 0.3)] {
+            let bound = TipBound::new(&cs, goal);
+            let g = arm.tip(goal);
+            for (i, j) in (0..n1).flat_map(|i| (0..n2).map(move |j| (i, j))) {
+                let want = (arm.tip(cs.point(i, j)) - g).norm();
+                assert!((bound.at(i, j) - want).abs() < 1e-12, "({i}, {j}): {} vs {want}", bound.at(i, j));
+            }
+        }
     }
 
     #[test]
