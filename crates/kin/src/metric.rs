@@ -120,8 +120,10 @@ impl Arm {
     /// ```
     ///
     /// The tip speed along the segment depends on q2 alone (joint 1 turns the arm rigidly): with
-    /// `d = b − a`, `|J(q)·d|² = a1²·d1² + a2²·(d1 + d2)² + 2·a1·a2·d1·(d1 + d2)·cos q2`, so each
-    /// node costs one cosine (the tests hold the length to a dense chord sum of forward kinematics).
+    /// `d = b − a`, `|J(q)·d|² = a1²·d1² + a2²·(d1 + d2)² + 2·a1·a2·d1·(d1 + d2)·cos q2`, and
+    /// q2 moves by the same step from node to node, so the cosines follow by rotation: a few
+    /// multiplications a node (the tests hold the length to a dense chord sum of forward
+    /// kinematics).
     pub fn tip_segment_length(&self, a: JointPos, b: JointPos) -> f64 {
         let d = b - a;
         let span = d.q1.abs().max(d.q2.abs());
@@ -136,15 +138,20 @@ impl Arm {
         // Gauss–Legendre nodes/weights on [-1, 1]
         const X: [f64; 3] = [-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4];
         const W: [f64; 3] = [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0];
+        // q2 at a node advances by h·d2 from piece to piece: each node's cosine follows by a
+        // rotation (cos, sin of the step once), not one `cos` per node; the rotation's rounding
+        // grows by an ulp or so per piece, far below the quadrature's own error
+        let (step_sin, step_cos) = (h * d.q2).sin_cos();
         let mut sum = 0.0;
-        for k in 0..pieces {
-            let mid = (k as f64 + 0.5) * h;
-            for (x, w) in X.iter().zip(W) {
-                let s = mid + 0.5 * h * x;
-                let q2 = interpolate(a, b, s).q2;
+        for (x, w) in X.iter().zip(W) {
+            let (mut sin, mut cos) = interpolate(a, b, 0.5 * h * (1.0 + x)).q2.sin_cos();
+            let mut part = 0.0;
+            for _ in 0..pieces {
                 // rounding can take a vanishing speed's square a hair below 0
-                sum += w * (base + cross * q2.cos()).max(0.0).sqrt();
+                part += (base + cross * cos).max(0.0).sqrt();
+                (sin, cos) = (sin * step_cos + cos * step_sin, cos * step_cos - sin * step_sin);
             }
+            sum += w * part;
         }
         0.5 * h * sum
     }
