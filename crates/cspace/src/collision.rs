@@ -336,22 +336,31 @@ impl Checker {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The world ends of each link's axis capsule at `poses` (see `axes`).
-    fn axis_ends(&self, poses: &LinkPoses) -> [(Point2, Point2); 2] {
+    /// Each link's axis capsule's axis in the world at `poses` (see `axes`).
+    fn axis_ends(&self, poses: &LinkPoses) -> [geom::Segment; 2] {
         [0, 1].map(|k| {
             let w = poses.get(k);
             let (x0, x1, _) = self.axes[k];
-            (w * Point2::new(x0, 0.0), w * Point2::new(x1, 0.0))
+            geom::Segment::new(w * Point2::new(x0, 0.0), w * Point2::new(x1, 0.0))
         })
     }
 
     /// True when entry `e` is certainly at least `d` from link `link`, whose axis capsule has the
-    /// world ends `ends`: its bounding circle keeps `d` from the capsule (a few flops, no square
+    /// world axis `axis`: its bounding circle keeps `d` from the capsule (a few flops, no square
     /// root; the body lies in the capsule, the entry in its circle).
+    ///
+    /// The disk about the axis' middle that holds the capsule answers first for most entries
+    /// (no division); the capsule test only where that disk reaches the circle.
     #[inline]
-    fn beyond(&self, link: usize, ends: (Point2, Point2), e: &Entry, d: f64) -> bool {
+    fn beyond(&self, link: usize, axis: &geom::Segment, e: &Entry, d: f64) -> bool {
         let reach = d + self.axes[link].2 + e.bounds.1;
-        reach <= 0.0 || geom::segment_distance_sq(e.bounds.0, ends.0, ends.1) >= reach * reach
+        if reach <= 0.0 {
+            return true;
+        }
+        let (x0, x1, _) = self.axes[link];
+        let disk = reach + 0.5 * (x1 - x0);
+        (e.bounds.0 - axis.middle()).norm_squared() >= disk * disk
+            || axis.distance_sq(e.bounds.0) >= reach * reach
     }
 
     /// The same distance by parry's GJK for every shape (the reference the closed form is tested
@@ -401,7 +410,7 @@ impl Checker {
         for e in &self.entries {
             for (link, &ends) in ends.iter().enumerate() {
                 // bounding-circle lower bound on the distance
-                if self.beyond(link, ends, e, margin_m + BOUND_SLACK_M) {
+                if self.beyond(link, &ends, e, margin_m + BOUND_SLACK_M) {
                     continue;
                 }
                 let d = self.distance(link, &poses.get(link), &mut None, e);
@@ -511,25 +520,46 @@ impl Checker {
     /// The distance of each link body at `q` to the nearest workspace obstacle, metres, each
     /// capped at `cap[k]`: `min(true distance, cap)`, a lower bound that is exact below the cap.
     /// Obstacles whose bounding circle is farther than the best distance so far are skipped.
+    #[cfg(test)]
     pub(crate) fn link_distances(&self, q: JointPos, cap: [f64; 2]) -> [f64; 2] {
         self.link_distances_of(q, cap, false)
     }
 
-    /// As [`Checker::link_distances`], with `signed` the signed distances of
-    /// [`Checker::distance_of`] (each at least the true signed distance, so at most the true
-    /// distance plus nothing when apart: exact below the cap when positive).
+    /// The distance of each link body at `q` to the nearest workspace obstacle, metres, each
+    /// capped at `cap[k]`: `min(true distance, cap)`, a lower bound that is exact below the cap.
+    /// Obstacles whose bounding circle is farther than the best distance so far are skipped.
+    /// With `signed`, the signed distances of [`Checker::distance_of`] (each at least the true
+    /// signed distance, so at most the true distance plus nothing when apart: exact below the
+    /// cap when positive).
     pub(crate) fn link_distances_of(&self, q: JointPos, cap: [f64; 2], signed: bool) -> [f64; 2] {
+        self.link_distances_within(q, cap, signed, f64::NEG_INFINITY)
+    }
+
+    /// As [`Checker::link_distances_of`], but once a link's distance is known to be at most
+    /// `floor` the search stops: the result then says only that some link is within `floor`
+    /// (that link's value is at most `floor`, the other's is not measured further). A segment
+    /// check asks only whether each link keeps more than the margin and its tolerance.
+    pub(crate) fn link_distances_within(
+        &self,
+        q: JointPos,
+        cap: [f64; 2],
+        signed: bool,
+        floor: f64,
+    ) -> [f64; 2] {
         let poses = self.arm.link_poses(q);
-        let ends = self.axis_ends(&poses);
+        let axes = self.axis_ends(&poses);
         let mut best = cap;
         for link in 0..2 {
             let mut pose = None;
             let world_from_link = poses.get(link);
             for e in &self.entries {
-                if self.beyond(link, ends[link], e, best[link] + BOUND_SLACK_M) {
+                if self.beyond(link, &axes[link], e, best[link] + BOUND_SLACK_M) {
                     continue;
                 }
                 best[link] = best[link].min(self.distance_of(link, &world_from_link, &mut pose, e, signed));
+                if best[link] <= floor {
+                    return best;
+                }
             }
         }
         best
@@ -701,6 +731,14 @@ mod tests {
                         let capped = checker.link_distances(q, cap);
                         for k in 0..2 {
                             assert_eq!(capped[k], every[k].min(cap[k]), "{q:?} link {k}");
+                        }
+                        // with a floor: stops only at a link within it, and says so
+                        let floor = 0.5 * (every[0].min(every[1])) + 0.002;
+                        let d = checker.link_distances_within(q, [f64::INFINITY; 2], false, floor);
+                        let within = every[0] <= floor || every[1] <= floor;
+                        assert_eq!(d[0] <= floor || d[1] <= floor, within, "{q:?} floor {floor}");
+                        if !within {
+                            assert_eq!(d, every, "{q:?}");
                         }
                         let contacts = checker.contacts(q, 0.02);
                         for link in 0..2 {

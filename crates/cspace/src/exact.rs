@@ -139,6 +139,7 @@ pub(crate) fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b:
 /// most `v` (per unit of `t`) stays farther than `need + ε/2` for that long; `None` when a body is
 /// within `need + ε` at `q`. Distances are measured only up to what covers `wanted` (the rest of
 /// the segment or interval): beyond that, no need to measure further.
+/// A body found within `need + ε` ends the measuring ([`Checker::link_distances_within`]).
 #[inline]
 fn clear_span(
     checker: &Checker,
@@ -151,7 +152,7 @@ fn clear_span(
     let eps = EXACT_EPS_M;
     let cap = [need_m + eps + v[0] * wanted + eps, need_m + eps + v[1] * wanted + eps];
     let dist = match bodies {
-        Bodies::Links => checker.link_distances(q, cap),
+        Bodies::Links => checker.link_distances_within(q, cap, false, need_m + eps),
         Bodies::Tip => [f64::INFINITY, checker.tip_distance(q, cap[1])],
     };
     let mut span = f64::INFINITY;

@@ -75,11 +75,38 @@ pub(crate) fn cross(a: Vector2, b: Vector2) -> f64 {
 /// Squared distance from `p` to the segment `a`–`b`.
 #[inline]
 pub(crate) fn segment_distance_sq(p: Point2, a: Point2, b: Point2) -> f64 {
-    let ab = b - a;
-    let ap = p - a;
-    let len_sq = ab.norm_squared();
-    let t = if len_sq > 0.0 { (ap.dot(&ab) / len_sq).clamp(0.0, 1.0) } else { 0.0 };
-    (ap - ab * t).norm_squared()
+    Segment::new(a, b).distance_sq(p)
+}
+
+/// A segment `a`–`b` prepared for the squared distances of many points: [`segment_distance_sq`]
+/// with the segment's own terms computed once (the same formula, the same bits).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Segment {
+    a: Point2,
+    ab: Vector2,
+    len_sq: f64,
+}
+
+impl Segment {
+    #[inline]
+    pub(crate) fn new(a: Point2, b: Point2) -> Segment {
+        let ab = b - a;
+        Segment { a, ab, len_sq: ab.norm_squared() }
+    }
+
+    /// The middle point.
+    #[inline]
+    pub(crate) fn middle(&self) -> Point2 {
+        self.a + 0.5 * self.ab
+    }
+
+    /// Squared distance from `p`.
+    #[inline]
+    pub(crate) fn distance_sq(&self, p: Point2) -> f64 {
+        let ap = p - self.a;
+        let t = if self.len_sq > 0.0 { (ap.dot(&self.ab) / self.len_sq).clamp(0.0, 1.0) } else { 0.0 };
+        (ap - self.ab * t).norm_squared()
+    }
 }
 
 /// Distance from `p` to a closed convex shape, metres: the one point-to-convex distance of the
