@@ -24,8 +24,9 @@
 //! not the optimum of this graph (shortcutting follows). When it finds none, a passage narrower
 //! than a cell is not ruled out, and the answer says so.
 
-use std::collections::{BinaryHeap, HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BinaryHeap;
+
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use twolink_cspace::{BandResolver, CSpace};
 use twolink_kin::JointPos;
@@ -43,35 +44,9 @@ enum FineNode {
     Square(u32, u32),
 }
 
-/// A multiply–rotate hash of the node's small integers (the search's maps are keyed by nodes;
-/// SipHash, the default, costs more than the rest of an expansion). Deterministic.
-#[derive(Default)]
-struct NodeHasher(u64);
-
-impl Hasher for NodeHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, n: u32) {
-        self.write_u64(u64::from(n));
-    }
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-    fn write_usize(&mut self, n: usize) {
-        self.write_u64(n as u64);
-    }
-    fn write_isize(&mut self, n: isize) {
-        self.write_u64(n as u64);
-    }
-}
-
-type NodeMap<V> = HashMap<FineNode, V, BuildHasherDefault<NodeHasher>>;
+/// The search's maps are keyed by nodes (SipHash, the default, cost more than the rest of an
+/// expansion); Fx is deterministic.
+type NodeMap<V> = FxHashMap<FineNode, V>;
 
 /// The goal's virtual node.
 const GOAL: FineNode = FineNode::Cell(u32::MAX, u32::MAX);
@@ -263,7 +238,7 @@ pub(crate) fn fine_route(
     targets.sort_unstable();
     // per node: g, parent, the foot the move from the parent passes through
     let mut best: NodeMap<(f64, Option<FineNode>, Option<JointPos>)> = NodeMap::default();
-    let mut closed: HashSet<FineNode, BuildHasherDefault<NodeHasher>> = HashSet::default();
+    let mut closed: FxHashSet<FineNode> = FxHashSet::default();
     let mut heap = BinaryHeap::new();
     for &s in &sources {
         let g = seg(start, point(cspace, band, s));

@@ -72,12 +72,12 @@ pub fn plan_grid(
     if metric.distance(start, goal) <= COINCIDE_RAD {
         // as `Roadmap::query` answers: even a free start no straight segment can leave is its own
         // path
-        return finish(cspace, metric, arm, vec![start], params, Source::Grid, Proven::new());
+        return finish(cspace, metric, arm, vec![start], params, Source::Grid, Proven::default());
     }
     let Some((raw, _)) = grid_route(cspace, metric, params.cost, start, goal)? else {
         return Err(NoPath::separated(cspace));
     };
-    finish(cspace, metric, arm, raw, params, Source::Grid, Proven::new())
+    finish(cspace, metric, arm, raw, params, Source::Grid, Proven::default())
 }
 
 /// Shortcuts (if asked), checks and measures a found path. `given`: segments of `raw` the exact

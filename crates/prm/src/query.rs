@@ -162,7 +162,7 @@ impl Roadmap {
         let arm = cspace.checker().arm();
         if self.metric().distance(start, goal) <= COINCIDE_RAD {
             let source = if params.method == Method::RandomWalk { Source::RandomWalk } else { Source::Astar };
-            return finish(cspace, self.metric(), arm, vec![start], params, source, Proven::new());
+            return finish(cspace, self.metric(), arm, vec![start], params, source, Proven::default());
         }
         let mut g = self.attach(cspace, start, goal);
         // a grid that does not certify its cells may have roadmap edges that collide between
@@ -218,7 +218,7 @@ impl Roadmap {
         let start_idx = s_node.unwrap_or(n);
         let goal_idx = g_node.unwrap_or(n + 1);
         let mut links = Vec::new();
-        let mut proven = Proven::new();
+        let mut proven = Proven::default();
         let add = |links: &mut Vec<(usize, usize, f64)>, a: usize, b: usize, len: f64| {
             links.push((a, b, len));
             links.push((b, a, len));

@@ -30,7 +30,6 @@
 //! answers from two forward kinematics unless the answer is close.
 
 use std::cell::RefCell;
-use std::collections::HashMap;
 
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
@@ -107,7 +106,7 @@ pub(crate) fn exact_rounds(
     let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     // the rounds ask about the same segments again (a round ends with step 1 on the path the
     // next begins with, and a failed corner cut is tried again): each is checked once
-    let known = RefCell::new(HashMap::new());
+    let known = RefCell::new(rustc_hash::FxHashMap::default());
     let free = |a: JointPos, b: JointPos| {
         let key = segment_key(a, b);
         if let Some(&f) = known.borrow().get(&key) {
@@ -218,7 +217,7 @@ fn cut_corners(
             let (a2, b2) = (interpolate(v, a, t), interpolate(v, b, t));
             let new = cost.of(a, a2) + cost.of(a2, b2) + cost.of(b2, b);
             // `a–a'` and `b'–b` lie on `a–v` and `v–b`, which the path already passed: only the
-            // new segment is checked (and every returned path is checked exactly again)
+            // new segment is checked (and every returned path goes through the final check)
             if new < old - min_gain && free(a2, b2) {
                 cut = Some((a2, b2));
                 break;
