@@ -17,9 +17,11 @@
 //! moves at most `a1·|δ1| + |v|·|δ1 + δ2| ≤ a1·Δ/2 + r2·Δ`, where `r_k` is the body's reach
 //! ([`twolink_kin::LinkBody::reach_m`]: the farthest body point from its joint axis, overhang and
 //! width included; for a capsule `max(overhang, length) + width/2`). The tip moves at most `a1·Δ/2 + a2·Δ`. Testing the cell centre with the
-//! margin grown by that bound (plus 1 nm for rounding) therefore certifies the whole cell; with
-//! the closed supercover of [`CSpace::segment_free`], every point of a free segment lies in a free
-//! closed cell, so a free segment is collision-free everywhere, not only at samples.
+//! margin grown by that bound (plus [`CERTIFIED_SLACK_M`]: the exact check's tolerance of 1 µm
+//! and 1 nm for rounding) therefore certifies the whole cell, to the exact check's own standard
+//! of free; with the closed supercover of [`CSpace::segment_free`], every point of a free
+//! segment lies in a free closed cell, so a free segment is collision-free everywhere, not only
+//! at samples.
 
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
@@ -28,7 +30,7 @@ use twolink_kin::{Arm, JointLimits, JointPos, Point2};
 
 use crate::band::{BandResolver, CellClasses};
 use crate::collision::{Checker, Contact};
-use crate::exact::{self, Bodies, Stop};
+use crate::exact::{self, Bodies, EXACT_EPS_M, Stop};
 use crate::fingerprint::Fnv64;
 use crate::grid::Grid;
 use crate::obstacle::{Geometry, Obstacles};
@@ -37,11 +39,17 @@ use crate::sweep::{Arc, Body, Piece, Sweeper};
 use crate::workspace::WorkspaceGrid;
 use crate::{Error, Result};
 
-/// Added to every certified growth bound, metres: covers floating-point rounding in the sweep.
-const ROUNDING_SLACK_M: f64 = 1e-9;
+/// Added to every certified growth bound, metres: the exact check's tolerance
+/// [`EXACT_EPS_M`](crate::EXACT_EPS_M) = 1 µm, and 1 nm for floating-point rounding in the
+/// sweep. Every configuration of a certified free cell then keeps more than `margin + ε` from
+/// every obstacle: the exact check's own standard of free, so a segment whose closed supercover
+/// is all free cells ([`CSpace::segment_free`]) is free by that standard too, and the planner's
+/// final check need not measure it again.
+pub const CERTIFIED_SLACK_M: f64 = EXACT_EPS_M + 1e-9;
 
 /// The distances by which a certified build grows the obstacles, metres (all 0 when not
-/// certified): `link1 = r1·Δ/2`, `link2 = a1·Δ/2 + r2·Δ`, `tip = a1·Δ/2 + a2·Δ`, each plus 1 nm.
+/// certified): `link1 = r1·Δ/2`, `link2 = a1·Δ/2 + r2·Δ`, `tip = a1·Δ/2 + a2·Δ`, each plus
+/// [`CERTIFIED_SLACK_M`] (1 µm + 1 nm).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Growth {
     /// For link 1, metres.
@@ -60,22 +68,23 @@ impl Growth {
     /// use twolink_cspace::{BodyShape, Growth};
     /// let d = 1f64.to_radians();
     /// let g = Growth::certified(&twolink_kin::Arm::sim(), d, BodyShape::Brick);
+    /// let s = twolink_cspace::CERTIFIED_SLACK_M;
     /// // sim arm: r1 = hypot(0.5, 0.05), r2 = hypot(0.4, 0.05)
-    /// assert!((g.link1_m - 0.5f64.hypot(0.05) * d / 2.0).abs() < 1e-8);
-    /// assert!((g.link2_m - (0.5 * d / 2.0 + 0.4f64.hypot(0.05) * d)).abs() < 1e-8);
-    /// assert!((g.tip_m - (0.5 * d / 2.0 + 0.4 * d)).abs() < 1e-8);
+    /// assert!((g.link1_m - s - 0.5f64.hypot(0.05) * d / 2.0).abs() < 1e-12);
+    /// assert!((g.link2_m - s - (0.5 * d / 2.0 + 0.4f64.hypot(0.05) * d)).abs() < 1e-12);
+    /// assert!((g.tip_m - s - (0.5 * d / 2.0 + 0.4 * d)).abs() < 1e-12);
     /// // a capsule reaches 5 cm beyond the axis: r1 = 0.55
     /// let c = Growth::certified(&twolink_kin::Arm::sim(), d, BodyShape::Capsule);
-    /// assert!((c.link1_m - 0.55 * d / 2.0).abs() < 1e-8);
+    /// assert!((c.link1_m - s - 0.55 * d / 2.0).abs() < 1e-12);
     /// ```
     pub fn certified(arm: &Arm, step_rad: f64, shape: BodyShape) -> Growth {
         let [l1, l2] = *arm.links();
         let (r1, r2) = (Body::link(l1.body(), shape).extent(), Body::link(l2.body(), shape).extent());
         let half = 0.5 * step_rad;
         Growth {
-            link1_m: r1 * half + ROUNDING_SLACK_M,
-            link2_m: arm.a1() * half + r2 * step_rad + ROUNDING_SLACK_M,
-            tip_m: arm.a1() * half + arm.a2() * step_rad + ROUNDING_SLACK_M,
+            link1_m: r1 * half + CERTIFIED_SLACK_M,
+            link2_m: arm.a1() * half + r2 * step_rad + CERTIFIED_SLACK_M,
+            tip_m: arm.a1() * half + arm.a2() * step_rad + CERTIFIED_SLACK_M,
         }
     }
 }
@@ -748,6 +757,13 @@ impl CSpace {
     /// ```
     pub fn segment_free_exact(&self, a: JointPos, b: JointPos) -> bool {
         self.segment_clear_exact(a, b, 0.0)
+    }
+
+    /// True when the grid's own checks prove configurations and segments collision-free: a
+    /// certified build of the `full-link` or `tip` mode (the `tip-ik` transform and
+    /// centre-tested cells prove nothing between samples).
+    pub fn grid_certifies(&self) -> bool {
+        self.params.certified && self.params.collision != CollisionMode::TipIk
     }
 
     /// As [`CSpace::segment_free_exact`] with `clearance_m` (≥ 0) added to the margin: every

@@ -52,7 +52,7 @@ mod workspace;
 
 pub use band::{BandResolver, MAX_SUBDIVISION};
 pub use collision::{Checker, Contact, Part};
-pub use cspace::{BAND_CLEARANCE_M, CSpace, Growth, SegmentContact};
+pub use cspace::{BAND_CLEARANCE_M, CERTIFIED_SLACK_M, CSpace, Growth, SegmentContact};
 pub use error::{Error, ObstacleRef, Result};
 pub use exact::{EXACT_EPS_M, JOINT_BOX_EPS_RAD, MAX_EVALS};
 pub use free::ExactSpace;

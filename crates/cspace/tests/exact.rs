@@ -246,3 +246,26 @@ fn exact_segment_next_to_joint_box_faces_agrees_with_its_points() {
     }
     assert!(free > 1000 && refused > 1000, "{free} free, {refused} refused");
 }
+
+/// A certified free cell keeps more than `margin + ε` (the exact check's standard of free) at
+/// every configuration: the growth carries `CERTIFIED_SLACK_M`. A disk placed so that the tip at a
+/// cell's centre clears it by the growth's motion bound plus 0.5 µm blocks the cell (with 1 nm of
+/// slack it would be free); plus 1.5 µm leaves it free (the slack is no larger than it says).
+#[test]
+fn certified_cells_keep_the_exact_checks_tolerance() {
+    let arm = Arm::sim();
+    let margin = 0.004;
+    let p = params(CollisionMode::Tip, true, 1.0, margin);
+    let probe = CSpace::build(&arm, &Obstacles::from_specs(&arm, &[], here()).unwrap(), &p).unwrap();
+    let motion = probe.growth().tip_m - twolink_cspace::CERTIFIED_SLACK_M;
+    assert!(twolink_cspace::CERTIFIED_SLACK_M > twolink_cspace::EXACT_EPS_M);
+    let [i, j] = probe.cell_of(JointPos::new(0.3, 0.8)).unwrap();
+    let tip = arm.tip(probe.center(i, j));
+    let radius = 0.05;
+    for (extra, free) in [(0.5e-6, false), (1.5e-6, true)] {
+        let c = tip + twolink_kin::Vector2::new(1.0, 0.0) * (radius + margin + motion + extra);
+        let specs = [ObstacleSpec::Circle { name: None, center_m: [c.x, c.y], radius_m: radius }];
+        let cs = CSpace::build(&arm, &Obstacles::from_specs(&arm, &specs, here()).unwrap(), &p).unwrap();
+        assert_eq!(cs.is_free_cell(i, j), free, "tip clears the disk by the motion bound + {extra} m");
+    }
+}

@@ -1,9 +1,12 @@
 //! A planned (or given) path and the checks every path passes before anyone sees it: each
 //! waypoint inside the limits and collision-free by the exact geometry (its grid cell does not
-//! matter), each segment accepted by `cspace`'s exact continuous check
-//! ([`CSpace::segment_free_exact`]): every point of every segment is collision-free with the
-//! margin, in both `certified` modes. The planner's own segment test ([`segment_ok`]) asks the
-//! certified grid first and the exact check where the grid cannot prove it.
+//! matter), each segment free to the standard of `cspace`'s exact continuous check (every point
+//! keeps more than the margin + ε/2 from every obstacle, in both `certified` modes): proven by
+//! [`CSpace::segment_free_exact`], or on a certified grid by the free cells of the segment's
+//! supercover ([`CSpace::segment_free`]; a certified free cell keeps more than the margin + ε,
+//! [`CERTIFIED_SLACK_M`](twolink_cspace::CERTIFIED_SLACK_M)). The planner's own segment test
+//! ([`segment_ok`]) asks the certified grid first and the exact check where the grid cannot
+//! prove it.
 
 use serde::{Deserialize, Serialize};
 use twolink_cspace::{CSpace, CollisionMode, Contact, SegmentContact};
@@ -114,11 +117,10 @@ impl PathPlan {
     }
 }
 
-/// True when the grid's own segment check already proves a segment collision-free everywhere:
-/// a certified build of the `full-link` or `tip` mode (the `tip-ik` transform and centre-tested
-/// cells prove nothing between samples).
+/// True when the grid's own segment check already proves a segment collision-free everywhere
+/// ([`CSpace::grid_certifies`]).
 pub(crate) fn grid_certifies(cspace: &CSpace) -> bool {
-    cspace.params().certified && cspace.params().collision != CollisionMode::TipIk
+    cspace.grid_certifies()
 }
 
 /// The planner's segment test: collision-free at every configuration, with the margin. The
@@ -198,16 +200,19 @@ pub(crate) fn check_path(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), 
     check_segments(cspace, waypoints)
 }
 
-/// Checks every segment of a path whose waypoints are free, by the exact continuous check
-/// ([`CSpace::segment_free_exact`]), whatever the grid says: what the planner returns is
+/// Checks every segment of a path whose waypoints are free, to the exact check's standard of
+/// free (every configuration keeps more than `margin + ε/2`): on a certified grid by its free
+/// cells when the segment's supercover is all free ([`CSpace::segment_free`]; a certified free
+/// cell keeps more than `margin + ε`), else by the exact continuous check
+/// ([`CSpace::segment_free_exact`]), whatever the cells say. What the planner returns is
 /// collision-free everywhere in both `certified` modes.
 pub(crate) fn check_segments(cspace: &CSpace, waypoints: &[JointPos]) -> Result<(), NoPath> {
-    check_segments_but(cspace, waypoints, &Proven::new())
+    check_segments_but(cspace, waypoints, &Proven::default())
 }
 
 /// Segments identified by their ends' bits ([`segment_key`]), each proven free by
-/// [`CSpace::segment_free_exact`] in this query.
-pub(crate) type Proven = std::collections::HashSet<[u64; 4]>;
+/// [`CSpace::segment_free_exact`] in this query (Fx: SipHash cost a tenth of the warm query).
+pub(crate) type Proven = rustc_hash::FxHashSet<[u64; 4]>;
 
 /// The key of the segment `a → b` in [`Proven`]: the bits of its ends, in order.
 pub(crate) fn segment_key(a: JointPos, b: JointPos) -> [u64; 4] {
@@ -226,14 +231,18 @@ pub(crate) fn check_segments_but(
             continue;
         }
         // on a certified grid every segment of a planned path was proven free on its way here
-        // (by the grid, by the exact check of a start or goal link, or as part of a longer
-        // segment a corner cut shortened), so a refusal is all but impossible: the yes/no form
-        // of the exact check proves it with fewer evaluations than the advancing form (each of
-        // its samples covers both of its sides), and only a refusal (a hand-given segment
-        // through an obstacle, found after a few evaluations) pays for the advancing form as
-        // well, which says where the segment stops. A centre-tested grid's paths do fail here
-        // (its repairs rely on it), so they go to the advancing form at once
-        if grid_certifies(cspace) && cspace.segment_free_exact(w[0], w[1]) {
+        // (by the grid's free cells, by the exact check, or as part of a longer segment a corner
+        // cut shortened), so a refusal is all but impossible. A segment whose supercover is all
+        // free cells is free to the exact check's standard (a certified free cell keeps more
+        // than `margin + ε`, `CERTIFIED_SLACK_M`): one walk over the grid's words proves it. The
+        // rest get the yes/no form of the exact check (each of its samples covers both of its
+        // sides), and only a refusal (a hand-given segment through an obstacle, found after a
+        // few evaluations) pays for the advancing form as well, which says where the segment
+        // stops. A centre-tested grid's paths do fail here (its repairs rely on it), so they go
+        // to the advancing form at once
+        if grid_certifies(cspace)
+            && (cspace.segment_free(w[0], w[1]) || cspace.segment_free_exact(w[0], w[1]))
+        {
             continue;
         }
         if let Some(stop) = cspace.segment_contact_exact(w[0], w[1]) {
