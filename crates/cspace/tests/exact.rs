@@ -258,7 +258,7 @@ fn certified_cells_keep_the_exact_checks_tolerance() {
     let p = params(CollisionMode::Tip, true, 1.0, margin);
     let probe = CSpace::build(&arm, &Obstacles::from_specs(&arm, &[], here()).unwrap(), &p).unwrap();
     let motion = probe.growth().tip_m - twolink_cspace::CERTIFIED_SLACK_M;
-    assert!(twolink_cspace::CERTIFIED_SLACK_M > twolink_cspace::EXACT_EPS_M);
+    const { assert!(twolink_cspace::CERTIFIED_SLACK_M > twolink_cspace::EXACT_EPS_M) };
     let [i, j] = probe.cell_of(JointPos::new(0.3, 0.8)).unwrap();
     let tip = arm.tip(probe.center(i, j));
     let radius = 0.05;
