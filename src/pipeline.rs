@@ -403,7 +403,7 @@ pub fn uses_roadmap(search: &SearchParams) -> bool {
 }
 
 /// Stage 3, per query: resolves the goal (IK for an XY goal) and plans to it on the roadmap, or
-/// without one for `method = "grid"` and `"direct"` ([`plan_cold`]), or checks a hand-given path.
+/// without one for `method = "grid"` and `"direct"` (`plan_cold`), or checks a hand-given path.
 pub fn answer_query(
     scene: &Scene,
     cspace: &CSpace,

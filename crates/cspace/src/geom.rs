@@ -40,7 +40,7 @@ impl ConvexPolygon {
         self.vertices.iter().zip(&self.normals).all(|(v, n)| (p - v).dot(n) <= 0.0)
     }
 
-    /// Distance from `p` to the polygon (0 inside), metres ([`point_convex_distance`]).
+    /// Distance from `p` to the polygon (0 inside), metres (`point_convex_distance`).
     pub fn distance_to_point(&self, p: Point2) -> f64 {
         point_convex_distance(p, &self.vertices, &self.normals)
     }

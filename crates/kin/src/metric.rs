@@ -24,7 +24,7 @@ impl JointMetric {
     /// A metric with the given per-joint weights.
     ///
     /// # Errors
-    /// [`Error::Param`] (field `joint_weights[i]`) unless both weights
+    /// [`Error::Param`](crate::Error::Param) (field `joint_weights[i]`) unless both weights
     /// are finite and positive.
     ///
     /// # Examples

@@ -34,7 +34,7 @@ pub enum Other {
 /// ```
 ///
 /// # Errors
-/// [`ParamError::Invalid`] for a joint other than 0 or 1 or a non-finite target, and [`run`]'s errors.
+/// [`ParamError::Invalid`] for a joint other than 0 or 1 or a non-finite target, and [`run`](crate::run)'s errors.
 pub fn step_test(
     arm: &Arm,
     plant: &PlantParams,
