@@ -27,7 +27,7 @@ use crate::fine::fine_route;
 use crate::nopath::NoPath;
 use crate::path::{
     COINCIDE_RAD, CostToGo, PathPlan, Proven, SegmentCost, Source, check_config, check_segments_but,
-    grid_certifies, segment_cost, segment_ok,
+    segment_cost, segment_ok,
 };
 use crate::roadmap::usable_cells;
 use crate::shortcut::shortcut;
@@ -120,7 +120,7 @@ pub(crate) fn grid_route(
     goal: JointPos,
 ) -> Result<Option<(Vec<JointPos>, f64)>, NoPath> {
     let mut banned: Vec<usize> = Vec::new();
-    let certifies = grid_certifies(cspace);
+    let certifies = cspace.grid_certifies();
     if certifies {
         // the certified grid first; where it has no path, the band of cell centres along the
         // obstacles, then the blocked cells resolved by subdivision (`fine.rs`)

@@ -117,12 +117,6 @@ impl PathPlan {
     }
 }
 
-/// True when the grid's own segment check already proves a segment collision-free everywhere
-/// ([`CSpace::grid_certifies`]).
-pub(crate) fn grid_certifies(cspace: &CSpace) -> bool {
-    cspace.grid_certifies()
-}
-
 /// The planner's segment test: collision-free at every configuration, with the margin. The
 /// certified grid's supercover check answers first when it proves it (a few word reads);
 /// otherwise the exact continuous check of `cspace` ([`CSpace::segment_free_exact`]) decides,
@@ -145,7 +139,7 @@ pub(crate) enum Proof {
 /// [`segment_ok`], saying which check proved the segment free (`None`: not free).
 #[inline]
 pub(crate) fn segment_proof(cspace: &CSpace, a: JointPos, b: JointPos) -> Option<Proof> {
-    if grid_certifies(cspace) && cspace.segment_free(a, b) {
+    if cspace.grid_certifies() && cspace.segment_free(a, b) {
         Some(Proof::Grid)
     } else if cspace.segment_free_exact(a, b) {
         Some(Proof::Exact)
@@ -240,7 +234,7 @@ pub(crate) fn check_segments_but(
         // few evaluations) pays for the advancing form as well, which says where the segment
         // stops. A centre-tested grid's paths do fail here (its repairs rely on it), so they go
         // to the advancing form at once
-        if grid_certifies(cspace)
+        if cspace.grid_certifies()
             && (cspace.segment_free(w[0], w[1]) || cspace.segment_free_exact(w[0], w[1]))
         {
             continue;

@@ -23,8 +23,8 @@ use crate::direct::{DirectParams, plan_direct};
 use crate::grid::{finish, grid_route, plan_grid};
 use crate::nopath::{End, Length, NoPath, Sparse};
 use crate::path::{
-    COINCIDE_RAD, CostToGo, PathPlan, Proof, Proven, Source, check_config, grid_certifies, path_cost,
-    segment_cost, segment_key, segment_ok, segment_proof,
+    COINCIDE_RAD, CostToGo, PathPlan, Proof, Proven, Source, check_config, path_cost, segment_cost,
+    segment_key, segment_ok, segment_proof,
 };
 use crate::roadmap::{Roadmap, SceneKey};
 use crate::search::{Walk, astar, random_walk};
@@ -175,7 +175,7 @@ impl Roadmap {
                 _ => self.astar(&g, arm, params.cost).map(|(p, _)| (p, Source::Astar)),
             };
             let Some((nodes, source)) = nodes else { break };
-            let bad = if grid_certifies(cspace) {
+            let bad = if cspace.grid_certifies() {
                 None
             } else {
                 nodes.windows(2).find(|w| !cspace.segment_free_exact(g.pos(w[0]), g.pos(w[1])))

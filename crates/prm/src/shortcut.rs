@@ -34,7 +34,7 @@ use std::cell::RefCell;
 use twolink_cspace::CSpace;
 use twolink_kin::{JointPos, interpolate};
 
-use crate::path::{Proof, Proven, SegmentCost, grid_certifies, segment_key, segment_proof};
+use crate::path::{Proof, Proven, SegmentCost, segment_key, segment_proof};
 
 /// The most waypoints corner cutting grows a path to (a longer input is cut no further).
 pub(crate) const MAX_WAYPOINTS: usize = 64;
@@ -66,7 +66,7 @@ pub(crate) fn shortcut(
     given: Proven,
 ) -> (Vec<JointPos>, Proven) {
     let mut p = path.to_vec();
-    if grid_certifies(cspace) {
+    if cspace.grid_certifies() {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
         p = round(&p, &grid, cost, &CUTS[..4], &|_: Part| {});
     }

@@ -197,7 +197,7 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
             check_path(&cs, &rm, s, p, (a, b), t, &format!("{label} (grid planner, shortcut off)"));
         }
         let ends_ok = matches!(reference, Ok(_) | Err(NoPath::Separated { .. }));
-        let certifies = cs.params().certified && cs.params().collision != CollisionMode::TipIk;
+        let certifies = cs.grid_certifies();
         if certifies && ends_ok {
             // the flood fill over cells and cell centres: where it finds a path, so must the
             // grid planner; the planner may find more through the squares of resolved blocked
@@ -320,9 +320,7 @@ fn check_reason(
         NoPath::BlockedCell { q, .. } => {
             Some(format!("says {q} is in a blocked cell: exactly free ends are never refused"))
         }
-        NoPath::Unrepaired { .. }
-            if cs.params().certified && cs.params().collision != CollisionMode::TipIk =>
-        {
+        NoPath::Unrepaired { .. } if cs.grid_certifies() => {
             Some("says the repairs gave up on a certified grid".to_string())
         }
         NoPath::Unrepaired { .. } => None,
