@@ -295,7 +295,9 @@ def test_run_on_the_lab_plant_then_play_pause_step_and_scrub(page: Page) -> None
     assert state(page)["t"] == t1  # paused
     page.get_by_label("Step forward", exact=True).click()
     t2 = state(page)["t"]
-    i1 = int(np.searchsorted(m["t_s"], t1, side="right"))
+    # the page's rule (app.js `step`): the sample at or before t + 1 ns, then the next one (a
+    # paused time a rounding below a sample is at that sample)
+    i1 = int(np.searchsorted(m["t_s"], t1 + 1e-9, side="right"))
     assert t2 == pytest.approx(m["t_s"][i1]), (t1, t2)
     page.get_by_label("Step back", exact=True).click()
     page.get_by_label("Step back", exact=True).click()
