@@ -135,8 +135,32 @@ pub struct Checker {
     /// Per link, a capsule that holds its body, in the link frame: the axis from `(x0, 0)` to
     /// `(x1, 0)` and a radius (the brick's half-width, or the capsule's own).
     axes: [(f64, f64, f64); 2],
+    /// Link 2's body as points and a radius (the body lies within `radius` of their convex
+    /// hull), in the link frame: the brick's corners and 0, or the capsule's axis ends and its
+    /// radius; with each point's angle `atan2(y, x)`. The exact check bounds the body's speed by
+    /// theirs (`exact::motion_along`).
+    link2_points: SpeedPoints,
     entries: Vec<Entry>,
     boxes: Vec<JointBox>,
+}
+
+/// Points of a body in its link frame, `(x, y, atan2(y, x))`, and a radius: the body lies
+/// within `radius` of the points' convex hull.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SpeedPoints {
+    pub points: [(f64, f64, f64); 4],
+    pub count: usize,
+    pub radius: f64,
+}
+
+impl SpeedPoints {
+    pub(crate) fn new(pts: &[[f64; 2]], radius: f64) -> SpeedPoints {
+        let mut points = [(0.0, 0.0, 0.0); 4];
+        for (p, &[x, y]) in points.iter_mut().zip(pts) {
+            *p = (x, y, y.atan2(x));
+        }
+        SpeedPoints { points, count: pts.len().min(4), radius }
+    }
 }
 
 fn vec2(p: Point2) -> Vector {
@@ -232,7 +256,14 @@ impl Checker {
                 }
             }
         }
-        Checker { arm: *arm, links, reach, axes, entries, boxes }
+        let body2 = arm.links()[1].body();
+        let link2_points = match shape {
+            BodyShape::Brick => SpeedPoints::new(&body2.corners(), 0.0),
+            BodyShape::Capsule => {
+                SpeedPoints::new(&[[body2.x_min_m, 0.0], [body2.x_max_m, 0.0]], body2.half_width_m)
+            }
+        };
+        Checker { arm: *arm, links, reach, axes, link2_points, entries, boxes }
     }
 
     /// The arm the checker was built for.
@@ -493,6 +524,11 @@ impl Checker {
     /// of link `k` by `dθ` moves no point of it further than `reach()[k]·|dθ|`.
     pub(crate) fn reach(&self) -> [f64; 2] {
         self.reach
+    }
+
+    /// Link 2's body as points and a radius (see the field).
+    pub(crate) fn link2_points(&self) -> &SpeedPoints {
+        &self.link2_points
     }
 
     /// The joint boxes as `(min, max)` pairs, in scene order.
