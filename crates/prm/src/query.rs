@@ -209,7 +209,7 @@ impl Roadmap {
     fn attach(&self, cspace: &CSpace, start: JointPos, goal: JointPos) -> Attached<'_> {
         let n = self.nodes.len();
         let k = self.params.connection.k(n + 1, self.params.neighbors).min(n);
-        let mut found = Vec::new();
+        let mut found = Vec::with_capacity(k.max(1));
         let coincide = |q: JointPos, found: &mut Vec<(f64, u32)>| {
             self.nearest.nearest(q, 1, found);
             found.first().filter(|x| x.0 <= COINCIDE_RAD).map(|x| x.1 as usize)
@@ -217,7 +217,8 @@ impl Roadmap {
         let (s_node, g_node) = (coincide(start, &mut found), coincide(goal, &mut found));
         let start_idx = s_node.unwrap_or(n);
         let goal_idx = g_node.unwrap_or(n + 1);
-        let mut links = Vec::new();
+        // each of the 2k links both ways, and the start–goal link
+        let mut links = Vec::with_capacity(4 * k + 2);
         let mut proven = Proven::default();
         let add = |links: &mut Vec<(usize, usize, f64)>, a: usize, b: usize, len: f64| {
             links.push((a, b, len));

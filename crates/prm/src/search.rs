@@ -63,7 +63,8 @@ pub(crate) fn astar(
     const NONE: u32 = u32::MAX;
     let mut g = vec![f64::INFINITY; n];
     let mut parent = vec![NONE; n];
-    let mut heap = BinaryHeap::new();
+    // sized for a roadmap query's frontier (K neighbours per expanded node)
+    let mut heap = BinaryHeap::with_capacity(256);
     for &(s, c) in sources {
         if c < g[s] {
             g[s] = c;
@@ -71,7 +72,7 @@ pub(crate) fn astar(
             heap.push(Open { f: c + heuristic(s), g: c, node: s as u32 });
         }
     }
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(32);
     while let Some(Open { g: gu, node, .. }) = heap.pop() {
         let u = node as usize;
         if gu > g[u] {

@@ -172,7 +172,8 @@ pub(crate) fn farthest_visible(
         let last = prefix[prefix.len() - 1];
         prefix.push(last + cost.of(w[0], w[1]));
     }
-    let mut out = vec![path[0]];
+    let mut out = Vec::with_capacity(n);
+    out.push(path[0]);
     let mut i = 0;
     while i < n - 1 {
         let mut j = n - 1;
@@ -201,7 +202,8 @@ fn cut_corners(
     if path.len() <= 2 {
         return path.to_vec();
     }
-    let mut out = vec![path[0]];
+    let mut out = Vec::with_capacity((2 * path.len()).min(MAX_WAYPOINTS));
+    out.push(path[0]);
     for k in 1..path.len() - 1 {
         // the corner's predecessor is the last point kept (possibly a cut point)
         let a = out[out.len() - 1];
