@@ -12,8 +12,9 @@
 //! where `r_k` is the link body's reach (its farthest point from the joint axis). Once a segment
 //! needs more than one sample, link 2's (and the tip's) bound is tightened by the direction of
 //! the velocities ([`motion_along`]): `a1·|d1| + r2·|d1 + d2|` is reached only where the elbow's
-//! velocity and a point's velocity about the elbow point the same way, and over the segment's
-//! range of `q2` the exact largest speed of the body's corners is often a fifth lower. So if at `q(t)`
+//! velocity and a point's velocity about the elbow point the same way; the exact largest speed
+//! of the body's corners over the segment's range of `q2` is lower wherever they do not (about a
+//! fifth lower on the bench query's segments near obstacles). So if at `q(t)`
 //! link `k` is at distance `c_k` from every obstacle, it stays farther than the margin `m` for
 //! all of `[t, t + (c_k − m − ε/2)/v_k]`. The check starts at `t = 0`, measures both links'
 //! distances exactly, jumps by the smaller of the two steps, and repeats until `t` passes 1; it
