@@ -25,19 +25,30 @@ use std::collections::BinaryHeap;
 
 use rand::{Rng, RngExt};
 
-/// A heap entry: lowest `f` first, then lowest node index (deterministic ties).
+/// A heap entry: lowest `f` first, then lowest node index (deterministic ties). `f` is kept as
+/// the integer key of [`f64::total_cmp`]'s order, computed once per entry rather than at every
+/// comparison of the heap.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Open {
-    f: f64,
+    key: i64,
     g: f64,
     node: u32,
+}
+
+impl Open {
+    fn new(f: f64, g: f64, node: usize) -> Open {
+        // as `f64::total_cmp` orders: flip the magnitude bits of negative values
+        let bits = f.to_bits() as i64;
+        let key = bits ^ (((bits >> 63) as u64) >> 1) as i64;
+        Open { key, g, node: node as u32 }
+    }
 }
 
 impl Eq for Open {}
 
 impl Ord for Open {
     fn cmp(&self, other: &Self) -> Ordering {
-        other.f.total_cmp(&self.f).then_with(|| other.node.cmp(&self.node))
+        other.key.cmp(&self.key).then_with(|| other.node.cmp(&self.node))
     }
 }
 
@@ -69,7 +80,7 @@ pub(crate) fn astar(
         if c < g[s] {
             g[s] = c;
             parent[s] = NONE;
-            heap.push(Open { f: c + heuristic(s), g: c, node: s as u32 });
+            heap.push(Open::new(c + heuristic(s), c, s));
         }
     }
     let mut out = Vec::with_capacity(32);
@@ -95,7 +106,7 @@ pub(crate) fn astar(
             if gv < g[v] {
                 g[v] = gv;
                 parent[v] = node;
-                heap.push(Open { f: gv + heuristic(v), g: gv, node: v as u32 });
+                heap.push(Open::new(gv + heuristic(v), gv, v));
             }
         }
     }
