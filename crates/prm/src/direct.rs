@@ -180,7 +180,7 @@ pub fn plan_direct(
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         rng.set_stream(1);
         let p = shortcut_exact(space, &greedy, &cost, &mut rng);
-        crate::shortcut::exact_rounds(p, &free, &cost, &|_| {})
+        crate::shortcut::exact_rounds(p, &free, &cost, &|_| {}, usize::MAX)
     } else {
         greedy
     };

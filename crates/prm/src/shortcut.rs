@@ -15,7 +15,14 @@
 //!    Two passes, then step 1 again.
 //!
 //! The exact round repeats steps 1 and 2 (with the cut fractions down to 1/64) while the cost
-//! drops by more than 0.1 %, at most four times. The result never costs more than the input
+//! drops by more than 0.1 %, at most four times. After the grid's round, its step 1 is local:
+//! from each kept waypoint it looks two ahead ([`LOCAL_REACH`]), dropping a waypoint whose
+//! neighbours see each other. The grid's round has already joined every pair of waypoints the
+//! grid sees; a longer segment that only the exact check proves runs through the band, within
+//! the growth bound of an obstacle, and the long candidates it would try are refused (one
+//! distance evaluation or more each): on the bench query they were two fifths of the exact
+//! checks' evaluations, and on `scenes/peers` the paths' total length moved by 0.002 %.
+//! Without the grid's round (a grid that does not certify), step 1 looks at every waypoint. The result never costs more than the input
 //! (each accepted change lowers the cost). The rounds ask about many segments more than once (a
 //! round ends with step 1 on the path the next one starts with): each segment is tested once and
 //! its answer kept, and the segments the exact check proved free are handed to the final check
@@ -66,9 +73,12 @@ pub(crate) fn shortcut(
     given: Proven,
 ) -> (Vec<JointPos>, Proven) {
     let mut p = path.to_vec();
+    // after the grid's global pass, the exact rounds' step 1 looks two waypoints ahead
+    let mut reach = usize::MAX;
     if cspace.grid_certifies() {
         let grid = |a: JointPos, b: JointPos| cspace.segment_free(a, b);
-        p = round(&p, &grid, cost, &CUTS[..4], &|_: Part| {});
+        p = round(&p, &grid, cost, &CUTS[..4], &|_: Part| {}, usize::MAX);
+        reach = LOCAL_REACH;
     }
     // `segment_ok`, remembering what the exact check proved
     let proven = RefCell::new(given);
@@ -86,7 +96,7 @@ pub(crate) fn shortcut(
             proven.insert(segment_key(part.0, part.1));
         }
     };
-    let p = exact_rounds(p, &ok, cost, &part);
+    let p = exact_rounds(p, &ok, cost, &part, reach);
     (p, proven.into_inner())
 }
 
@@ -94,14 +104,16 @@ pub(crate) fn shortcut(
 pub(crate) type Part = ((JointPos, JointPos), (JointPos, JointPos));
 
 /// The exact rounds of the module doc with the segment test `free`: steps 1 and 2 (cut fractions
-/// down to 1/64) while the cost drops by more than 0.1 %, at most four times. Never costs more
-/// than `path`. The roadmap's and the grid's shortcutting end with it, and so does `direct`'s.
-/// `part` hears of each part of a segment that a corner cut keeps.
+/// down to 1/64) while the cost drops by more than 0.1 %, at most four times, step 1 looking at
+/// most `reach` waypoints ahead. Never costs more than `path`. The roadmap's and the grid's
+/// shortcutting end with it, and so does `direct`'s. `part` hears of each part of a segment that
+/// a corner cut keeps.
 pub(crate) fn exact_rounds(
     mut p: Vec<JointPos>,
     free: &impl Fn(JointPos, JointPos) -> bool,
     cost: &SegmentCost,
     part: &impl Fn(Part),
+    reach: usize,
 ) -> Vec<JointPos> {
     let total = |p: &[JointPos]| p.windows(2).map(|w| cost.of(w[0], w[1])).sum::<f64>();
     // the rounds ask about the same segments again (a round ends with step 1 on the path the
@@ -118,7 +130,7 @@ pub(crate) fn exact_rounds(
     };
     let mut c = total(&p);
     for _ in 0..4 {
-        let next = round(&p, &free, cost, &CUTS, part);
+        let next = round(&p, &free, cost, &CUTS, part, reach);
         let cn = total(&next);
         if cn < c * (1.0 - SLACK) {
             p = next;
@@ -131,18 +143,24 @@ pub(crate) fn exact_rounds(
     p
 }
 
+/// How far ahead step 1 of the exact rounds looks once the grid's round has run: two waypoints,
+/// so it drops a waypoint whose neighbours see each other (see the module doc).
+const LOCAL_REACH: usize = 2;
+
 /// The cut fractions of step 2.
 const CUTS: [f64; 6] = [0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625];
 
-/// Step 1, two passes of step 2, step 1 again, with the segment test `free`.
+/// Step 1 (looking at most `reach` waypoints ahead), two passes of step 2, step 1 again, with the
+/// segment test `free`.
 fn round(
     path: &[JointPos],
     free: &impl Fn(JointPos, JointPos) -> bool,
     cost: &SegmentCost,
     cuts: &[f64],
     part: &impl Fn(Part),
+    reach: usize,
 ) -> Vec<JointPos> {
-    let mut p = farthest_visible(free, path, cost);
+    let mut p = farthest_visible_within(free, path, cost, reach);
     let total: f64 = p.windows(2).map(|w| cost.of(w[0], w[1])).sum();
     let min_gain = total * MIN_CUT_GAIN;
     for _ in 0..2 {
@@ -152,7 +170,7 @@ fn round(
             break;
         }
     }
-    farthest_visible(free, &p, cost)
+    farthest_visible_within(free, &p, cost, reach)
 }
 
 /// Step 1: from each kept waypoint, the farthest later one joined by a free straight segment that
@@ -161,6 +179,16 @@ pub(crate) fn farthest_visible(
     free: &impl Fn(JointPos, JointPos) -> bool,
     path: &[JointPos],
     cost: &SegmentCost,
+) -> Vec<JointPos> {
+    farthest_visible_within(free, path, cost, usize::MAX)
+}
+
+/// [`farthest_visible`] looking at most `reach` waypoints ahead of each kept one.
+fn farthest_visible_within(
+    free: &impl Fn(JointPos, JointPos) -> bool,
+    path: &[JointPos],
+    cost: &SegmentCost,
+    reach: usize,
 ) -> Vec<JointPos> {
     let n = path.len();
     if n <= 2 {
@@ -176,7 +204,7 @@ pub(crate) fn farthest_visible(
     out.push(path[0]);
     let mut i = 0;
     while i < n - 1 {
-        let mut j = n - 1;
+        let mut j = (n - 1).min(i.saturating_add(reach));
         while j > i + 1 {
             let sub = prefix[j] - prefix[i];
             if cost.at_most(path[i], path[j], sub * (1.0 + SLACK)) && free(path[i], path[j]) {
