@@ -19,10 +19,11 @@
 //! from each kept waypoint it looks two ahead ([`LOCAL_REACH`]), dropping a waypoint whose
 //! neighbours see each other. The grid's round has already joined every pair of waypoints the
 //! grid sees; a longer segment that only the exact check proves runs through the band, within
-//! the growth bound of an obstacle, and the long candidates it would try are refused (one
-//! distance evaluation or more each): on the bench query they were two fifths of the exact
-//! checks' evaluations, and on `scenes/peers` the paths' total length moved by 0.002 %.
-//! Without the grid's round (a grid that does not certify), step 1 looks at every waypoint. The result never costs more than the input
+//! the growth bound of an obstacle, and the long candidates the exact rounds would try again are
+//! nearly all refused (one distance evaluation or more each): on the bench query they took
+//! nearly half of the exact checks' evaluations, and on `scenes/peers` the paths' total length
+//! moved by 0.002 % without them. Without the grid's round (a grid that does not certify), step 1
+//! looks at every waypoint. The result never costs more than the input
 //! (each accepted change lowers the cost). The rounds ask about many segments more than once (a
 //! round ends with step 1 on the path the next one starts with): each segment is tested once and
 //! its answer kept, and the segments the exact check proved free are handed to the final check
