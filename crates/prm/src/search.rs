@@ -219,6 +219,24 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
+    /// The heap's integer keys order entries as `f64::total_cmp` does (then by node), for
+    /// values of every sign, zeros of both signs, infinities and NaN.
+    #[test]
+    fn open_keys_order_as_total_cmp() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut fs = vec![0.0, -0.0, 1.0, -1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN];
+        fs.extend([f64::MIN_POSITIVE, -f64::MIN_POSITIVE, 5e-324, -5e-324, f64::MAX, f64::MIN]);
+        fs.extend((0..200).map(|_| (rng.random::<f64>() - 0.5) * 10f64.powi(rng.random_range(-8..8))));
+        for (i, &a) in fs.iter().enumerate() {
+            for (j, &b) in fs.iter().enumerate() {
+                let (x, y) = (Open::new(a, 0.0, i), Open::new(b, 0.0, j));
+                // the heap pops the greatest: the lowest f, then the lowest node
+                let want = b.total_cmp(&a).then_with(|| j.cmp(&i));
+                assert_eq!(x.cmp(&y), want, "{a} vs {b}");
+            }
+        }
+    }
+
     /// A w × h 4-connected lattice with some nodes removed.
     fn lattice(w: usize, h: usize, blocked: &[usize]) -> impl Fn(usize, &mut Vec<(usize, f64)>) + '_ {
         move |u, out| {
