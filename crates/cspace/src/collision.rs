@@ -140,6 +140,8 @@ pub struct Checker {
     /// radius; with each point's angle `atan2(y, x)`. The exact check bounds the body's speed by
     /// theirs (`exact::motion_along`).
     link2_points: SpeedPoints,
+    /// The tip as such a point, `(a2, 0)` in link 2's frame.
+    tip_points: SpeedPoints,
     entries: Vec<Entry>,
     boxes: Vec<JointBox>,
 }
@@ -263,7 +265,8 @@ impl Checker {
                 SpeedPoints::new(&[[body2.x_min_m, 0.0], [body2.x_max_m, 0.0]], body2.half_width_m)
             }
         };
-        Checker { arm: *arm, links, reach, axes, link2_points, entries, boxes }
+        let tip_points = SpeedPoints::new(&[[arm.a2(), 0.0]], 0.0);
+        Checker { arm: *arm, links, reach, axes, link2_points, tip_points, entries, boxes }
     }
 
     /// The arm the checker was built for.
@@ -529,6 +532,11 @@ impl Checker {
     /// Link 2's body as points and a radius (see the field).
     pub(crate) fn link2_points(&self) -> &SpeedPoints {
         &self.link2_points
+    }
+
+    /// The tip as a point of link 2 (see [`Checker::link2_points`]).
+    pub(crate) fn tip_points(&self) -> &SpeedPoints {
+        &self.tip_points
     }
 
     /// The joint boxes as `(min, max)` pairs, in scene order.

@@ -47,7 +47,7 @@
 
 use twolink_kin::{Arm, JointPos, interpolate};
 
-use crate::collision::{Checker, Contact, SpeedPoints};
+use crate::collision::{Checker, Contact};
 
 /// The exact check's tolerance, metres: a configuration within `margin + EXACT_EPS_M` of an
 /// obstacle counts as a collision for the segment check (see the module doc).
@@ -151,19 +151,15 @@ pub(crate) fn motion(arm: &Arm, reach: [f64; 2], bodies: Bodies, a: JointPos, b:
 /// `d1·d12` says whether the largest or the smallest `ρ` gives the largest speed, and it lies at
 /// an end of the interval unless the interval holds the angle where `cos(q2 + φ_w) = ±1`. The
 /// speed is a convex function of `w`, so over the body it is largest at the points of
-/// [`SpeedPoints`] (plus `|d12|·radius` for a capsule). [`motion`] is the same bound with `ρ`
+/// `SpeedPoints` (plus `|d12|·radius` for a capsule). [`motion`] is the same bound with `ρ`
 /// replaced by `|w|`: `a1·|d1| + |w|·|d12|`, reached only when the elbow's and the point's
 /// velocities about the elbow point the same way.
 pub(crate) fn motion_along(checker: &Checker, bodies: Bodies, a: JointPos, b: JointPos) -> [f64; 2] {
     let arm = checker.arm();
     let loose = motion(arm, checker.reach(), bodies, a, b);
-    let tip;
     let points = match bodies {
         Bodies::Links => checker.link2_points(),
-        Bodies::Tip => {
-            tip = SpeedPoints::new(&[[arm.a2(), 0.0]], 0.0);
-            &tip
-        }
+        Bodies::Tip => checker.tip_points(),
     };
     let d = b - a;
     let (elbow, d12) = (arm.a1() * d.q1, d.q1 + d.q2);
