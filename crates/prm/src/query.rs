@@ -5,7 +5,12 @@
 //! Attaching: a start or goal that coincides with a node (within 1e-9 rad) is that node;
 //! otherwise it becomes a temporary node joined to its `k` nearest nodes (the roadmap's `k`)
 //! along segments the C-space accepts, and start and goal are joined directly when the straight
-//! segment between them is free.
+//! segment between them is free. A start or goal in a blocked cell of the grid (in the band
+//! along an obstacle, or closer) tries its [`BAND_LINK_FACTOR`]` · k` nearest nodes: the
+//! obstacle hides most of its nearest nodes, and the ones it sees lie along the thin free region
+//! it is in, often farther away than the `k` nearest. With `k` alone, such a goal joined only the
+//! nodes on one side of that region, and the path went round the other way (16 % longer than
+//! native OMPL's best on a seeded random scene; see docs/benchmarks.md).
 //!
 //! Reasons, in order: start/goal beyond the limits or in collision (which link hits which
 //! obstacle); then, after a failed search, the grid planner answers instead when
@@ -34,6 +39,10 @@ use crate::spec::{Cost, Fallback, Method, SearchParams};
 /// cells) before the search gives up.
 const MAX_EDGE_REPAIRS: usize = 64;
 
+/// A start or goal in a blocked grid cell tries this many times the roadmap's `k` nearest nodes
+/// for its links (see the module doc).
+pub(crate) const BAND_LINK_FACTOR: usize = 4;
+
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.
 struct Attached<'a> {
@@ -49,7 +58,10 @@ struct Attached<'a> {
     /// Links of the start and of the goal (attachment check for the reasons).
     start_links: usize,
     goal_links: usize,
-    k: usize,
+    /// The nearest nodes the start and the goal tried (`k`, or [`BAND_LINK_FACTOR`]` · k` in a
+    /// blocked cell).
+    start_tried: usize,
+    goal_tried: usize,
     /// Edges `(u, v)` (both directions, sorted) the exact check refused: skipped by the search.
     banned: Vec<(usize, usize)>,
     /// The links the exact check proved free (both directions), for the path's final check.
@@ -224,25 +236,31 @@ impl Roadmap {
             links.push((a, b, len));
             links.push((b, a, len));
         };
-        let mut attach_one = |links: &mut Vec<(usize, usize, f64)>, idx: usize, q: JointPos| -> usize {
-            self.nearest.nearest(q, k, &mut found);
-            let mut count = 0;
-            for &(_, v) in &found {
-                let p = self.nodes[v as usize];
-                if let Some(proof) = segment_proof(cspace, q, p) {
-                    if proof == Proof::Exact {
-                        // the link in either direction, as a path may use it
-                        proven.insert(segment_key(q, p));
-                        proven.insert(segment_key(p, q));
+        // returns the links made and the nodes tried
+        let mut attach_one =
+            |links: &mut Vec<(usize, usize, f64)>, idx: usize, q: JointPos| -> (usize, usize) {
+                let blocked = cspace.cell_of(q).is_some_and(|[i, j]| !cspace.is_free_cell(i, j));
+                let tried = if blocked { (k * BAND_LINK_FACTOR).min(n) } else { k };
+                self.nearest.nearest(q, tried, &mut found);
+                let mut count = 0;
+                for &(_, v) in &found {
+                    let p = self.nodes[v as usize];
+                    if let Some(proof) = segment_proof(cspace, q, p) {
+                        if proof == Proof::Exact {
+                            // the link in either direction, as a path may use it
+                            proven.insert(segment_key(q, p));
+                            proven.insert(segment_key(p, q));
+                        }
+                        add(links, idx, v as usize, self.metric().distance(q, p));
+                        count += 1;
                     }
-                    add(links, idx, v as usize, self.metric().distance(q, p));
-                    count += 1;
                 }
-            }
-            count
-        };
-        let start_links = if s_node.is_some() { 1 } else { attach_one(&mut links, start_idx, start) };
-        let goal_links = if g_node.is_some() { 1 } else { attach_one(&mut links, goal_idx, goal) };
+                (count, found.len())
+            };
+        let (start_links, start_tried) =
+            if s_node.is_some() { (1, 0) } else { attach_one(&mut links, start_idx, start) };
+        let (goal_links, goal_tried) =
+            if g_node.is_some() { (1, 0) } else { attach_one(&mut links, goal_idx, goal) };
         if start_idx != goal_idx && segment_ok(cspace, start, goal) {
             add(&mut links, start_idx, goal_idx, self.metric().distance(start, goal));
         }
@@ -262,7 +280,8 @@ impl Roadmap {
             has_link,
             start_links,
             goal_links,
-            k,
+            start_tried,
+            goal_tried,
             banned: Vec::new(),
             proven,
         }
@@ -325,9 +344,9 @@ impl Roadmap {
             };
         }
         let detail = if g.start_links == 0 {
-            Sparse::StartNotAttached { k: g.k }
+            Sparse::StartNotAttached { k: g.start_tried }
         } else if g.goal_links == 0 {
-            Sparse::GoalNotAttached { k: g.k }
+            Sparse::GoalNotAttached { k: g.goal_tried }
         } else {
             Sparse::Disconnected
         };
@@ -336,5 +355,78 @@ impl Roadmap {
             detail,
             grid: Length { cost: params.cost, value: grid_cost },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use twolink_cspace::{CSpaceParams, ObstacleSpec, Obstacles};
+
+    use crate::spec::RoadmapParams;
+
+    /// The links a start gets, against a brute-force list: every node among its `k` nearest by
+    /// the metric (`BAND_LINK_FACTOR · k` when its cell is blocked) that it sees along a segment
+    /// the C-space accepts, and no other.
+    #[test]
+    fn an_end_in_a_blocked_cell_tries_more_nearest_nodes() {
+        let arm = Arm::sim();
+        let specs = [
+            ObstacleSpec::Circle { name: None, center_m: [0.6, 0.3], radius_m: 0.08 },
+            ObstacleSpec::Rect { name: None, center_m: [-0.3, 0.5], size_m: [0.3, 0.06], angle_deg: 30.0 },
+            ObstacleSpec::Circle { name: None, center_m: [0.1, -0.55], radius_m: 0.05 },
+        ];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+        let rm = Roadmap::build(
+            &cs,
+            &RoadmapParams { nodes: 400, ..Default::default() },
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+        .unwrap();
+        let k = rm.params.neighbors;
+        let goal = JointPos::new(3.0, 3.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let (mut blocked, mut free, mut beyond_k) = (0, 0, 0);
+        while blocked < 40 || free < 20 {
+            let q = JointPos::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            let Some([i, j]) = cs.cell_of(q) else { continue };
+            if !cs.contacts_exact(q).is_empty() {
+                continue;
+            }
+            let in_blocked = !cs.is_free_cell(i, j);
+            if in_blocked {
+                blocked += 1
+            } else {
+                free += 1
+            }
+            let tried = if in_blocked { BAND_LINK_FACTOR * k } else { k };
+            let mut by_distance: Vec<(f64, usize)> =
+                rm.nodes.iter().enumerate().map(|(v, &p)| (rm.metric().distance(q, p), v)).collect();
+            by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let seen = |count: usize| -> Vec<usize> {
+                let mut v: Vec<usize> = by_distance[..count]
+                    .iter()
+                    .filter(|x| segment_ok(&cs, q, rm.nodes[x.1]))
+                    .map(|x| x.1)
+                    .collect();
+                v.sort_unstable();
+                v
+            };
+            let want = seen(tried);
+            let g = rm.attach(&cs, q, goal);
+            let mut got: Vec<usize> =
+                g.links.iter().filter(|l| l.0 == g.start && l.1 != g.goal).map(|l| l.1).collect();
+            got.sort_unstable();
+            assert_eq!(got, want, "{q}: blocked cell {in_blocked}");
+            assert_eq!((g.start_links, g.start_tried), (want.len(), tried));
+            if in_blocked && want.len() > seen(k).len() {
+                beyond_k += 1;
+            }
+        }
+        // the blocked cells' starts did see nodes beyond their k nearest
+        assert!(beyond_k > 0);
     }
 }
