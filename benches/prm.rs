@@ -4,7 +4,8 @@
 //! grid planner, on the scene's first query; and a query between two free regions of the grid
 //! (no path: answered from the region labels of the grid and of its band, labelled once per
 //! C-space before the timing); and the grid planner's last stage on a joint-space wall: a gap
-//! narrower than a cell, and the wall closed (see `band`). Single-threaded, fixed seeds.
+//! narrower than a cell, and the wall closed; and on a pocket of the band closed by its squares
+//! (see `band`). Single-threaded, fixed seeds.
 //! `cargo bench --bench prm`.
 
 use std::hint::black_box;
@@ -99,9 +100,10 @@ fn bench(c: &mut Criterion) {
 
 /// The grid planner's last stage (`crates/prm/src/fine.rs`) on a joint-space wall across
 /// q1 ∈ [−0.1, 0.1] (the `sim` arm, 1°): through a 0.3° gap between two cell centres (found through
-/// resolved squares), and across the closed wall (proven from the excluded cells). The C-space
-/// keeps its cell-size answers, so after the first iteration this is the warm query; the squares
-/// are resolved again by every search.
+/// resolved squares), and across the closed wall (proven from the excluded cells); and a pocket
+/// of the band around a goal (the lab arm between bottles: proven closed by its squares). The
+/// C-space keeps its cell-size answers, so after the first iteration this is the warm query; the
+/// squares are resolved again by every search.
 fn band(c: &mut Criterion) {
     let arm = Arm::sim();
     let wall = |gap: Option<(f64, f64)>| {
@@ -128,6 +130,24 @@ fn band(c: &mut Criterion) {
     eprintln!("across the closed wall: {e}");
     c.bench_function("prm/band_proven_no_path", |bench| {
         bench.iter(|| plan_grid(black_box(&closed), &metric, a, b, &params).is_err())
+    });
+    // the lab arm's link 2 upright in the 8 cm gap between two bottles (`scenes/peers/lab-gap.toml`,
+    // query 1): a pocket of the band the kept cells join to the start, closed by its squares
+    let lab = Arm::lab();
+    let bottle = |x: f64, r: f64, y: f64| ObstacleSpec::Circle { name: None, center_m: [x, y], radius_m: r };
+    let specs = [
+        bottle(-0.22, 0.04, 0.57),
+        bottle(0.0, 0.04, 0.57),
+        bottle(0.16, 0.04, 0.57),
+        bottle(-0.45, 0.05, 0.3),
+    ];
+    let obstacles = Obstacles::from_specs(&lab, &specs, ".".as_ref()).expect("valid obstacles");
+    let bottles = CSpace::build(&lab, &obstacles, &CSpaceParams::default()).expect("C-space");
+    let (home, pocket) = (JointPos::new(0.0, 0.0), JointPos::new(1.3921, 0.1787));
+    let e = plan_grid(&bottles, &metric, home, pocket, &params).expect_err("no path");
+    eprintln!("into the 8 cm gap: {e}");
+    c.bench_function("prm/band_pocket_no_path", |bench| {
+        bench.iter(|| plan_grid(black_box(&bottles), &metric, home, pocket, &params).is_err())
     });
 }
 

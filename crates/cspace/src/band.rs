@@ -307,6 +307,24 @@ impl<'a> BandResolver<'a> {
         rows.iter().any(|&w| w != 0).then(|| rows.into_boxed_slice())
     }
 
+    /// The free squares of blocked cell `(i, j)` by rows (bit `b` of row `a` is the square at
+    /// fine coordinates `(i·k + a, j·k + b)`, as [`BandResolver::square_free`] answers),
+    /// resolving the cell on first use; `None` for a free cell, a cell beyond the grid, or a
+    /// blocked cell with no free square.
+    pub fn free_rows(&mut self, i: usize, j: usize) -> Option<&[u128]> {
+        let [n1, n2] = self.cs.shape();
+        if i >= n1 || j >= n2 || self.cs.is_free_cell(i, j) {
+            return None;
+        }
+        self.mask(i, j)
+    }
+
+    /// True when every finest square is free or excluded: the scene has no joint box (a square
+    /// that meets one at the finest size is neither, see the module doc).
+    pub fn decides_every_square(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
     /// Squares per joint of a resolved cell, `k`.
     pub fn subdivision(&self) -> usize {
         self.k

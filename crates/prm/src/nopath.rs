@@ -231,14 +231,24 @@ pub struct BandAnswer {
     pub proven: bool,
     /// Squares per joint of a resolved blocked cell.
     pub subdivision: usize,
-    /// Blocked cells the search resolved into squares before it gave up (0 when proven).
+    /// Blocked cells the search resolved into squares before it gave up, or (with `pocket`) the
+    /// flood that proved it; 0 when proven from the cells alone.
     pub resolved_cells: usize,
+    /// When proven by the squares: the end whose pocket is closed (every way out of the cells
+    /// around it crosses squares of blocked cells that keep less than `clearance_m` everywhere).
+    pub pocket: Option<End>,
 }
 
 impl std::fmt::Display for BandAnswer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let mm = self.clearance_m * 1e3;
-        if self.proven {
+        if let (true, Some(end)) = (self.proven, self.pocket) {
+            write!(
+                f,
+                ", and no path keeps {mm:.1} mm clear of the obstacles beyond the cells around its ends: every way out of the cells around the {end} crosses squares of blocked cells ({} × {} per cell, {} cells resolved) that keep less everywhere",
+                self.subdivision, self.subdivision, self.resolved_cells
+            )
+        } else if self.proven {
             write!(
                 f,
                 ", and no path keeps {mm:.1} mm clear of the obstacles beyond the cells around its ends: every way between them crosses blocked cells that keep less everywhere"
@@ -294,10 +304,16 @@ mod tests {
             r.to_string(),
             "no path exists: start and goal lie in different free regions of the C-space grid (at 1.0000° resolution)"
         );
-        let band = BandAnswer { clearance_m: 5e-4, proven: true, subdivision: 32, resolved_cells: 0 };
+        let band =
+            BandAnswer { clearance_m: 5e-4, proven: true, subdivision: 32, resolved_cells: 0, pocket: None };
         let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: Some(band) };
         assert!(r.to_string().ends_with(
             "(at 1.0000° resolution), and no path keeps 0.5 mm clear of the obstacles beyond the cells around its ends: every way between them crosses blocked cells that keep less everywhere"
+        ));
+        let pocket = BandAnswer { resolved_cells: 9, pocket: Some(End::Goal), ..band };
+        let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: Some(pocket) };
+        assert!(r.to_string().ends_with(
+            "(at 1.0000° resolution), and no path keeps 0.5 mm clear of the obstacles beyond the cells around its ends: every way out of the cells around the goal crosses squares of blocked cells (32 × 32 per cell, 9 cells resolved) that keep less everywhere"
         ));
         let band = BandAnswer { proven: false, resolved_cells: 513, ..band };
         let r = NoPath::Separated { resolution_rad: 1f64.to_radians(), band: Some(band) };
