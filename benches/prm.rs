@@ -102,8 +102,8 @@ fn bench(c: &mut Criterion) {
 /// q1 ∈ [−0.1, 0.1] (the `sim` arm, 1°): through a 0.3° gap between two cell centres (found through
 /// resolved squares), and across the closed wall (proven from the excluded cells); and a pocket
 /// of the band around a goal (the lab arm between bottles: proven closed by its squares). The
-/// C-space keeps its cell-size answers, so after the first iteration this is the warm query; the
-/// squares are resolved again by every search.
+/// C-space keeps its cell-size answers and resolved squares, so after the first iteration this is
+/// the warm query.
 fn band(c: &mut Criterion) {
     let arm = Arm::sim();
     let wall = |gap: Option<(f64, f64)>| {

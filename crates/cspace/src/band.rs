@@ -27,14 +27,15 @@
 //! blocked cells keep less than `c` everywhere; a path that keeps `c` clear crosses only cells
 //! that are free or not excluded, from face to face. Those answers are kept in the C-space, and so are the face-connected
 //! components of the kept cells ([`BandResolver::kept_component`]), each labelled by one flood
-//! when a query first reaches it.
+//! when a query first reaches it. A resolved cell's free squares are kept in the C-space too
+//! (about `k²/8` bytes each), so the next search through the same band resolves only new cells.
 //!
 //! **Moves.** Two free squares that share a face are joined by the segment between their centres
 //! (it lies in the two); a free square and a free cell across a face through the foot of the
 //! square's centre on that face (each part lies in one free closed square or cell). Every such
 //! move is collision-free everywhere; `twolink-prm` searches them.
 
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -47,12 +48,14 @@ use crate::exact::{self, Bodies, EXACT_EPS_M, JOINT_BOX_EPS_RAD};
 pub const MAX_SUBDIVISION: usize = 128;
 
 /// Per-cell answers of the cell-size test, kept per C-space: 0 not yet asked, 1 kept (some
-/// configuration of the cell may keep the clearance), 2 excluded; and the components of the kept
-/// cells ([`BandResolver::kept_component`]), labelled a component at a time as they are asked.
+/// configuration of the cell may keep the clearance), 2 excluded; the components of the kept
+/// cells ([`BandResolver::kept_component`]), labelled a component at a time as they are asked;
+/// and the free squares of each blocked cell resolved so far (`None`: none free), by cell.
 #[derive(Debug, Default)]
 pub(crate) struct CellClasses {
     classes: Box<[AtomicU8]>,
     components: Mutex<Components>,
+    squares: Mutex<HashMap<u32, Option<Box<[u128]>>>>,
 }
 
 /// Per cell: 0 not yet labelled, else the label of its kept component; and the last label given.
@@ -67,7 +70,14 @@ impl CellClasses {
         CellClasses {
             classes: (0..n).map(|_| AtomicU8::new(0)).collect(),
             components: Mutex::new(Components::default()),
+            squares: Mutex::new(HashMap::new()),
         }
+    }
+
+    /// The resolved squares, also after a panic elsewhere left the lock poisoned (an entry is
+    /// written whole, and the same for every search).
+    fn squares(&self) -> std::sync::MutexGuard<'_, HashMap<u32, Option<Box<[u128]>>>> {
+        self.squares.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// The labels, also after a panic elsewhere left the lock poisoned (a flood writes whole
@@ -82,6 +92,7 @@ impl Clone for CellClasses {
         CellClasses {
             classes: self.classes.iter().map(|a| AtomicU8::new(a.load(Ordering::Relaxed))).collect(),
             components: Mutex::new(self.components().clone()),
+            squares: Mutex::new(self.squares().clone()),
         }
     }
 }
@@ -98,7 +109,8 @@ enum Square {
 }
 
 /// The squares of a C-space's blocked cells, resolved on demand (see the module doc): made by
-/// [`CSpace::band_resolver`] for one search; the cell-size answers are kept in the C-space.
+/// [`CSpace::band_resolver`] for one search; the cell-size answers and the resolved squares are
+/// kept in the C-space.
 #[derive(Debug)]
 pub struct BandResolver<'a> {
     cs: &'a CSpace,
@@ -253,13 +265,20 @@ impl<'a> BandResolver<'a> {
         Some(label)
     }
 
-    /// The free squares of blocked cell `(i, j)` by rows, resolved on first use; `None` when it
-    /// has none.
+    /// The free squares of blocked cell `(i, j)` by rows, resolved on first use (in this
+    /// C-space: an earlier search's are kept); `None` when it has none.
     fn mask(&mut self, i: usize, j: usize) -> Option<&[u128]> {
         let c = i * self.cs.shape()[1] + j;
         if self.index[c] == UNRESOLVED {
             self.resolved += 1;
-            self.index[c] = match self.resolve(i, j) {
+            // not locked while resolving: two searches may resolve a cell at once, to the same
+            let kept = self.cs.cell_classes().squares().get(&(c as u32)).cloned();
+            let rows = kept.unwrap_or_else(|| {
+                let rows = self.resolve(i, j);
+                self.cs.cell_classes().squares().insert(c as u32, rows.clone());
+                rows
+            });
+            self.index[c] = match rows {
                 Some(rows) => {
                     let at = self.rows.len() as u32;
                     self.rows.extend_from_slice(&rows);
@@ -346,7 +365,8 @@ impl<'a> BandResolver<'a> {
         self.evaluations
     }
 
-    /// Blocked cells resolved into squares so far.
+    /// Blocked cells whose squares this resolver used so far (resolved now, or kept in the
+    /// C-space from an earlier search: the count does not depend on what was asked before).
     pub fn resolved_cells(&self) -> usize {
         self.resolved
     }
@@ -462,12 +482,19 @@ mod tests {
             free_squares > 100 && excluded_cells > 100 && kept_cells > 10,
             "{free_squares} {excluded_cells} {kept_cells}"
         );
-        // the answers are kept in the C-space: a second resolver asks nothing again
+        // the answers are kept in the C-space: a second resolver asks nothing again, and gives
+        // the same squares
         let mut again = cs.band_resolver();
         for (i, j) in [(174, 174), (0, 0), (60, 120)] {
             assert_eq!(again.cell_excluded(i, j), band.cell_excluded(i, j));
         }
+        for i in (0..n1).step_by(3) {
+            for j in (0..n2).step_by(3) {
+                assert_eq!(again.free_rows(i, j), band.free_rows(i, j), "cell ({i}, {j})");
+            }
+        }
         assert_eq!(again.evaluations(), 0);
+        assert!(again.resolved_cells() > 0 && again.resolved_cells() == band.resolved_cells());
     }
 
     /// The kept components against a union–find over every cell (faces joining two cells that

@@ -336,7 +336,7 @@ impl CSpace {
 
     /// The squares of the blocked cells, resolved on demand for one search (`band.rs`): each
     /// free everywhere, or keeping less than [`BAND_CLEARANCE_M`] clear everywhere. Its
-    /// cell-size answers are kept in the C-space for the next search.
+    /// cell-size answers and resolved squares are kept in the C-space for the next search.
     pub fn band_resolver(&self) -> BandResolver<'_> {
         BandResolver::new(self)
     }
