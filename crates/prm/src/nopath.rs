@@ -227,7 +227,8 @@ pub struct BandAnswer {
     pub clearance_m: f64,
     /// True when it is proven that no path keeps `clearance_m` clear of the obstacles outside
     /// the 3 × 3 cells around each end: every way between them crosses a blocked cell that keeps
-    /// less everywhere ([`twolink_cspace::BandResolver::cell_excluded`]).
+    /// less everywhere ([`twolink_cspace::BandResolver::cell_excluded`]), or (with `pocket`) a
+    /// square of one.
     pub proven: bool,
     /// Squares per joint of a resolved blocked cell.
     pub subdivision: usize,

@@ -10,7 +10,10 @@
 //! obstacle hides most of its nearest nodes, and the ones it sees lie along the thin free region
 //! it is in, often farther away than the `k` nearest. With `k` alone, such a goal joined only the
 //! nodes on one side of that region, and the path went round the other way (16 % longer than
-//! native OMPL's best on a seeded random scene; see docs/benchmarks.md).
+//! native OMPL's best on a seeded random scene; see docs/benchmarks.md). With the grid fallback
+//! (the default), such a query also asks the exact-space planner (`direct.rs`, its default seed)
+//! and returns the shorter path (its `source` is then `Direct`): where the way runs along the
+//! thin region, even the ends' links cannot see it (2.9× shorter on another seeded scene).
 //!
 //! Reasons, in order: start/goal beyond the limits or in collision (which link hits which
 //! obstacle); then, after a failed search, the grid planner answers instead when
@@ -42,6 +45,11 @@ const MAX_EDGE_REPAIRS: usize = 64;
 /// A start or goal in a blocked grid cell tries this many times the roadmap's `k` nearest nodes
 /// for its links (see the module doc).
 pub(crate) const BAND_LINK_FACTOR: usize = 4;
+
+/// True when `q` lies in a blocked cell of the grid (in the band along an obstacle, or closer).
+fn in_blocked_cell(cspace: &CSpace, q: JointPos) -> bool {
+    cspace.cell_of(q).is_some_and(|[i, j]| !cspace.is_free_cell(i, j))
+}
 
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.
@@ -204,17 +212,35 @@ impl Roadmap {
                 }
             }
         }
-        match found {
+        let plan = match found {
             Some((nodes, source)) => {
                 let raw: Vec<JointPos> = nodes.iter().map(|&u| g.pos(u)).collect();
                 let proven = std::mem::take(&mut g.proven);
-                finish(cspace, self.metric(), arm, raw, params, source, proven)
+                finish(cspace, self.metric(), arm, raw, params, source, proven)?
             }
             None if params.fallback == Fallback::Grid => {
-                plan_grid(cspace, self.metric(), start, goal, params)
+                plan_grid(cspace, self.metric(), start, goal, params)?
             }
-            None => Err(self.diagnose(cspace, &g, arm, params)),
+            None => return Err(self.diagnose(cspace, &g, arm, params)),
+        };
+        let band_end = in_blocked_cell(cspace, start) || in_blocked_cell(cspace, goal);
+        if params.method != Method::Astar || params.fallback != Fallback::Grid || !band_end {
+            return Ok(plan);
         }
+        // an end in the band: the roadmap sees the thin free region around it only through the
+        // end's links; the exact-space planner, with its own fixed seed (the query's generator
+        // is left as it was), may find a shorter way along it (answers beyond the roadmap are
+        // the grid fallback's to give, so not with `fallback = "none"`)
+        let dp = DirectParams {
+            cost: params.cost,
+            shortcut: params.shortcut,
+            metric: *self.metric(),
+            ..DirectParams::default()
+        };
+        Ok(match plan_direct(cspace, start, goal, &dp).map(|d| d.path) {
+            Ok(Some(d)) if d.length(params.cost) < plan.length(params.cost) => d,
+            _ => plan,
+        })
     }
 
     /// Attaches start and goal (see the module doc).
@@ -239,8 +265,7 @@ impl Roadmap {
         // returns the links made and the nodes tried
         let mut attach_one =
             |links: &mut Vec<(usize, usize, f64)>, idx: usize, q: JointPos| -> (usize, usize) {
-                let blocked = cspace.cell_of(q).is_some_and(|[i, j]| !cspace.is_free_cell(i, j));
-                let tried = if blocked { (k * BAND_LINK_FACTOR).min(n) } else { k };
+                let tried = if in_blocked_cell(cspace, q) { (k * BAND_LINK_FACTOR).min(n) } else { k };
                 self.nearest.nearest(q, tried, &mut found);
                 let mut count = 0;
                 for &(_, v) in &found {
@@ -365,7 +390,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
     use twolink_cspace::{CSpaceParams, ObstacleSpec, Obstacles};
 
-    use crate::spec::RoadmapParams;
+    use crate::spec::{RoadmapParams, query_rng};
 
     /// The links a start gets, against a brute-force list: every node among its `k` nearest by
     /// the metric (`BAND_LINK_FACTOR · k` when its cell is blocked) that it sees along a segment
@@ -428,5 +453,55 @@ mod tests {
         }
         // the blocked cells' starts did see nodes beyond their k nearest
         assert!(beyond_k > 0);
+    }
+
+    /// With an end in a blocked cell and the grid fallback, the answer is the shorter of the
+    /// roadmap's path (asked with `fallback = "none"`) and the exact-space planner's, each
+    /// computed on its own; with both ends in free cells, the roadmap's.
+    #[test]
+    fn an_end_in_the_band_gets_the_shorter_of_the_roadmap_and_the_direct_path() {
+        let arm = Arm::sim();
+        let specs = [
+            ObstacleSpec::Circle { name: None, center_m: [0.55, 0.25], radius_m: 0.06 },
+            ObstacleSpec::Rect { name: None, center_m: [-0.35, 0.45], size_m: [0.25, 0.06], angle_deg: 60.0 },
+            ObstacleSpec::Circle { name: None, center_m: [0.0, -0.6], radius_m: 0.07 },
+        ];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+        let rm = Roadmap::build(&cs, &RoadmapParams::default(), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+        let dp = DirectParams { metric: *rm.metric(), ..DirectParams::default() };
+        let (default, roadmap_only) =
+            (SearchParams::default(), SearchParams { fallback: Fallback::None, ..SearchParams::default() });
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let (mut band_ends, mut direct_won) = (0, 0);
+        while band_ends < 30 {
+            let q = |rng: &mut ChaCha8Rng| {
+                JointPos::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0))
+            };
+            let (a, b) = (q(&mut rng), q(&mut rng));
+            if !cs.contacts_exact(a).is_empty() || !cs.contacts_exact(b).is_empty() {
+                continue;
+            }
+            let Ok(p) = rm.query(&cs, a, b, &default, &mut query_rng(1)) else { continue };
+            let band = in_blocked_cell(&cs, a) || in_blocked_cell(&cs, b);
+            let own = rm.query(&cs, a, b, &roadmap_only, &mut query_rng(1));
+            if !band {
+                assert_ne!(p.source, Source::Direct);
+                continue;
+            }
+            band_ends += 1;
+            let direct = plan_direct(&cs, a, b, &dp).unwrap().path;
+            let best = [own.as_ref().ok(), direct.as_ref()]
+                .into_iter()
+                .flatten()
+                .map(|x| x.joint_length_rad)
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(p.joint_length_rad, best.min(p.joint_length_rad), "{a} → {b}");
+            if p.source == Source::Direct {
+                direct_won += 1;
+                assert_eq!(Some(p.joint_length_rad), direct.map(|d| d.joint_length_rad));
+            }
+        }
+        eprintln!("direct shorter for {direct_won} of {band_ends}");
     }
 }

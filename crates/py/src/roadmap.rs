@@ -191,7 +191,8 @@ impl Roadmap {
     /// cost), `"random-walk"` (the thesis' search, drawing from `seed`) or `"grid"` (the grid
     /// planner); `cost` `"joint"` or `"tip"`; shortcut the result; `fallback="grid"` (the default,
     /// as in a scene's `[search]`) answers with the grid planner when the roadmap search finds
-    /// nothing but the grid has a path, `"none"` says why. Raises `NoPathError` (or
+    /// nothing but the grid has a path, and for an A* query with an end in a blocked cell keeps
+    /// the cold planner's path when shorter (`source` `"direct"`); `"none"` says why. Raises `NoPathError` (or
     /// `CollisionError` when start or goal collides) saying why when there is no path. The GIL
     /// is released meanwhile.
     #[pyo3(signature = (start, goal, *, method = None, cost = None, shortcut = None, fallback = None,

@@ -235,6 +235,10 @@ pub fn audit(s: &Scenario, t: &mut Tally, label: &str) {
                         Method::Astar if fallback == Fallback::Grid && p.source == Source::Grid => {
                             (Class::FoundFallback, Source::Grid)
                         }
+                        // an end in the band: the exact-space planner's path when shorter
+                        Method::Astar if fallback == Fallback::Grid && p.source == Source::Direct => {
+                            (Class::FoundFallback, Source::Direct)
+                        }
                         Method::Astar => (Class::FoundAstar, Source::Astar),
                         Method::RandomWalk => (Class::FoundWalk, Source::RandomWalk),
                         _ => (Class::FoundGrid, Source::Grid),
