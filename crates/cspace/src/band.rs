@@ -271,20 +271,32 @@ impl<'a> BandResolver<'a> {
         let c = i * self.cs.shape()[1] + j;
         if self.index[c] == UNRESOLVED {
             self.resolved += 1;
-            // not locked while resolving: two searches may resolve a cell at once, to the same
-            let kept = self.cs.cell_classes().squares().get(&(c as u32)).cloned();
-            let rows = kept.unwrap_or_else(|| {
-                let rows = self.resolve(i, j);
-                self.cs.cell_classes().squares().insert(c as u32, rows.clone());
-                rows
-            });
-            self.index[c] = match rows {
+            let cs = self.cs;
+            let at = self.rows.len() as u32;
+            // kept by an earlier search: copied from the C-space's entry
+            let kept = cs.cell_classes().squares().get(&(c as u32)).map(|rows| match rows {
                 Some(rows) => {
-                    let at = self.rows.len() as u32;
-                    self.rows.extend_from_slice(&rows);
+                    self.rows.extend_from_slice(rows);
                     at
                 }
                 None => EMPTY,
+            });
+            self.index[c] = match kept {
+                Some(index) => index,
+                None => {
+                    // not locked while resolving: two searches may resolve a cell at once, to the
+                    // same rows
+                    let rows = self.resolve(i, j);
+                    let index = match &rows {
+                        Some(rows) => {
+                            self.rows.extend_from_slice(rows);
+                            at
+                        }
+                        None => EMPTY,
+                    };
+                    cs.cell_classes().squares().insert(c as u32, rows);
+                    index
+                }
             };
         }
         let at = self.index[c];

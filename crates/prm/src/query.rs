@@ -46,11 +46,6 @@ const MAX_EDGE_REPAIRS: usize = 64;
 /// for its links (see the module doc).
 pub(crate) const BAND_LINK_FACTOR: usize = 4;
 
-/// True when `q` lies in a blocked cell of the grid (in the band along an obstacle, or closer).
-fn in_blocked_cell(cspace: &CSpace, q: JointPos) -> bool {
-    cspace.cell_of(q).is_some_and(|[i, j]| !cspace.is_free_cell(i, j))
-}
-
 /// The roadmap with start and goal attached: nodes `0..n` of the roadmap, plus `n` (start) and
 /// `n + 1` (goal) when they are not roadmap nodes.
 struct Attached<'a> {
@@ -223,7 +218,8 @@ impl Roadmap {
             }
             None => return Err(self.diagnose(cspace, &g, arm, params)),
         };
-        let band_end = in_blocked_cell(cspace, start) || in_blocked_cell(cspace, goal);
+        // both ends lie inside the limits (checked): not free means a blocked cell
+        let band_end = !cspace.is_free(start) || !cspace.is_free(goal);
         if params.method != Method::Astar || params.fallback != Fallback::Grid || !band_end {
             return Ok(plan);
         }
@@ -265,7 +261,7 @@ impl Roadmap {
         // returns the links made and the nodes tried
         let mut attach_one =
             |links: &mut Vec<(usize, usize, f64)>, idx: usize, q: JointPos| -> (usize, usize) {
-                let tried = if in_blocked_cell(cspace, q) { (k * BAND_LINK_FACTOR).min(n) } else { k };
+                let tried = if !cspace.is_free(q) { (k * BAND_LINK_FACTOR).min(n) } else { k };
                 self.nearest.nearest(q, tried, &mut found);
                 let mut count = 0;
                 for &(_, v) in &found {
@@ -392,19 +388,24 @@ mod tests {
 
     use crate::spec::{RoadmapParams, query_rng};
 
+    /// The `sim` arm's C-space at 1° among a circle, a rotated rectangle and a second circle.
+    fn three_obstacles(c0: ([f64; 2], f64), rect: ([f64; 2], [f64; 2], f64), c1: ([f64; 2], f64)) -> CSpace {
+        let arm = Arm::sim();
+        let specs = [
+            ObstacleSpec::Circle { name: None, center_m: c0.0, radius_m: c0.1 },
+            ObstacleSpec::Rect { name: None, center_m: rect.0, size_m: rect.1, angle_deg: rect.2 },
+            ObstacleSpec::Circle { name: None, center_m: c1.0, radius_m: c1.1 },
+        ];
+        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
+        CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap()
+    }
+
     /// The links a start gets, against a brute-force list: every node among its `k` nearest by
     /// the metric (`BAND_LINK_FACTOR · k` when its cell is blocked) that it sees along a segment
     /// the C-space accepts, and no other.
     #[test]
     fn an_end_in_a_blocked_cell_tries_more_nearest_nodes() {
-        let arm = Arm::sim();
-        let specs = [
-            ObstacleSpec::Circle { name: None, center_m: [0.6, 0.3], radius_m: 0.08 },
-            ObstacleSpec::Rect { name: None, center_m: [-0.3, 0.5], size_m: [0.3, 0.06], angle_deg: 30.0 },
-            ObstacleSpec::Circle { name: None, center_m: [0.1, -0.55], radius_m: 0.05 },
-        ];
-        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
-        let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+        let cs = three_obstacles(([0.6, 0.3], 0.08), ([-0.3, 0.5], [0.3, 0.06], 30.0), ([0.1, -0.55], 0.05));
         let rm = Roadmap::build(
             &cs,
             &RoadmapParams { nodes: 400, ..Default::default() },
@@ -460,14 +461,8 @@ mod tests {
     /// computed on its own; with both ends in free cells, the roadmap's.
     #[test]
     fn an_end_in_the_band_gets_the_shorter_of_the_roadmap_and_the_direct_path() {
-        let arm = Arm::sim();
-        let specs = [
-            ObstacleSpec::Circle { name: None, center_m: [0.55, 0.25], radius_m: 0.06 },
-            ObstacleSpec::Rect { name: None, center_m: [-0.35, 0.45], size_m: [0.25, 0.06], angle_deg: 60.0 },
-            ObstacleSpec::Circle { name: None, center_m: [0.0, -0.6], radius_m: 0.07 },
-        ];
-        let obstacles = Obstacles::from_specs(&arm, &specs, ".".as_ref()).unwrap();
-        let cs = CSpace::build(&arm, &obstacles, &CSpaceParams::default()).unwrap();
+        let cs =
+            three_obstacles(([0.55, 0.25], 0.06), ([-0.35, 0.45], [0.25, 0.06], 60.0), ([0.0, -0.6], 0.07));
         let rm = Roadmap::build(&cs, &RoadmapParams::default(), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
         let dp = DirectParams { metric: *rm.metric(), ..DirectParams::default() };
         let (default, roadmap_only) =
@@ -483,7 +478,7 @@ mod tests {
                 continue;
             }
             let Ok(p) = rm.query(&cs, a, b, &default, &mut query_rng(1)) else { continue };
-            let band = in_blocked_cell(&cs, a) || in_blocked_cell(&cs, b);
+            let band = !cs.is_free(a) || !cs.is_free(b);
             let own = rm.query(&cs, a, b, &roadmap_only, &mut query_rng(1));
             if !band {
                 assert_ne!(p.source, Source::Direct);
